@@ -1,0 +1,79 @@
+"""Per-battle random streams: a counter-based hash of (seed, battle id, purpose, counter, lane).
+
+Every random number of the arena (start positions now; robot programs and exploration later) is a
+pure function of its key, so a battle draws the same numbers whatever else is in the batch, and
+nothing ever reads or advances the global torch RNG (DESIGN §7).
+
+The hash is Wellons' ``lowbias32`` finaliser, chained over the key words, in 32-bit lanes held in
+int64 (the multiplications are split so that no int64 product overflows).
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import Tensor
+
+_MASK32 = 0xFFFFFFFF
+_MASK16 = 0xFFFF
+_M1 = 0x7FEB352D
+_M2 = 0x846CA68B
+_GOLDEN = 0x9E3779B9  # separates the words of a key
+
+# Purposes: one per consumer, so streams never overlap.
+SPAWN = 1
+PROGRAM = 2
+EXPLORATION = 3
+
+
+def _mul32(h: Tensor, c: int) -> Tensor:
+    """``(h * c) mod 2**32`` for ``0 <= h < 2**32`` without int64 overflow."""
+    lo, hi = c & _MASK16, c >> 16
+    return (h * lo + (((h * hi) & _MASK16) << 16)) & _MASK32
+
+
+def _mix32(h: Tensor) -> Tensor:
+    """``lowbias32``: a bijective 32-bit mixer with low bias."""
+    h = h & _MASK32
+    h = h ^ (h >> 16)
+    h = _mul32(h, _M1)
+    h = h ^ (h >> 15)
+    h = _mul32(h, _M2)
+    return h ^ (h >> 16)
+
+
+def hash_words(*words: Tensor | int) -> Tensor:
+    """Chains ``_mix32`` over the key words (broadcast together); returns uint32 values in int64."""
+    h = torch.as_tensor(0x6A09E667, dtype=torch.int64)
+    for w in words:
+        w = torch.as_tensor(w, dtype=torch.int64)
+        w = (w & _MASK32) ^ ((w >> 32) & _MASK32)  # fold 64-bit words (seeds) into 32 bits
+        h = _mix32(h ^ _mix32(w + _GOLDEN))
+    return h
+
+
+def uniform(
+    seed: Tensor, battle_id: Tensor, purpose: int, counter: Tensor | int, lane: Tensor, dtype: torch.dtype
+) -> Tensor:
+    """Uniform numbers in ``[0, 1)`` with 53 random bits, one per key.
+
+    Args:
+        seed: ``[B]`` int64 seed of each battle.
+        battle_id: ``[B]`` int64 id of each battle (its index in the experiment, not the batch).
+        purpose: one of ``SPAWN``, ``PROGRAM``, ``EXPLORATION``.
+        counter: ``[B]`` or int, e.g. the round or turn.
+        lane: ``[L...]`` int64 lane index within one (battle, purpose, counter).
+        dtype: result dtype.
+
+    Returns:
+        ``[B, L...]`` uniform numbers.
+    """
+    extra = (None,) * lane.dim()
+    seed = seed[(...,) + extra]
+    battle_id = battle_id[(...,) + extra]
+    counter = torch.as_tensor(counter, dtype=torch.int64, device=lane.device)
+    if counter.dim():
+        counter = counter[(...,) + extra]
+    hi = hash_words(seed, battle_id, purpose, counter, 2 * lane)
+    lo = hash_words(seed, battle_id, purpose, counter, 2 * lane + 1)
+    bits = ((hi >> 5) << 26) | (lo >> 6)  # 27 + 26 = 53 bits, as java.util.Random.nextDouble
+    return bits.to(torch.float64).mul_(2.0**-53).to(dtype)
