@@ -29,6 +29,7 @@ from paltorch.arena.constants import (
     MIN_BULLET_POWER,
     PI,
 )
+from paltorch.arena.constants import ROBOT_WIDTH
 from paltorch.arena.geometry import box_contains, intersects_line
 
 
@@ -122,6 +123,9 @@ def bullets_hit_robots(
 ) -> Tensor:
     """``BulletPeer.checkRobotCollision``: the robot whose box the bullet's segment touches.
 
+    Only flying bullets whose segment's bounding box overlaps a robot's box go through the exact
+    ``intersectsLine`` test (a segment outside that bounding box cannot touch the box).
+
     Args:
         last_x, last_y, x, y: ``[B, K]`` this turn's segment. owner: ``[B, K]``.
         flying: ``[B, K]`` bullets still flying after the wall test.
@@ -132,18 +136,25 @@ def bullets_hit_robots(
         victim ``[B, K]`` int64, -1 for none (lowest index if the segment touches several).
     """
     n = box_x.shape[-1]
+    victim = torch.full_like(owner, -1)
+    bi, ki = flying.nonzero(as_tuple=True)  # [M] the flying bullets
+    sx0, sy0, sx1, sy1 = last_x[bi, ki], last_y[bi, ki], x[bi, ki], y[bi, ki]  # [M]
+    rbx, rby = box_x[bi], box_y[bi]  # [M, N]
     robot = torch.arange(n, device=x.device)
-    candidate = flying[..., :, None] & targets[..., None, :] & (owner[..., :, None] != robot)  # [B, K, N]
-    touch = candidate & intersects_line(
-        box_x[..., None, :],
-        box_y[..., None, :],
-        last_x[..., :, None],
-        last_y[..., :, None],
-        x[..., :, None],
-        y[..., :, None],
-    )
+    near = (
+        targets[bi]
+        & (owner[bi, ki][:, None] != robot)
+        & (torch.maximum(sx0, sx1)[:, None] >= rbx)
+        & (torch.minimum(sx0, sx1)[:, None] <= rbx + ROBOT_WIDTH)
+        & (torch.maximum(sy0, sy1)[:, None] >= rby)
+        & (torch.minimum(sy0, sy1)[:, None] <= rby + ROBOT_WIDTH)
+    )  # [M, N]
+    m, r = near.nonzero(as_tuple=True)  # [P] candidate pairs
+    touch = torch.zeros_like(near)
+    touch[m, r] = intersects_line(rbx[m, r], rby[m, r], sx0[m], sy0[m], sx1[m], sy1[m])
     first = torch.argmax(touch.to(torch.int8), dim=-1)
-    return torch.where(touch.any(-1), first, -1)
+    victim[bi, ki] = torch.where(touch.any(-1), first, -1)
+    return victim
 
 
 def surviving_hits(victim: Tensor, damage: Tensor, energy: Tensor) -> Tensor:
@@ -155,11 +166,23 @@ def surviving_hits(victim: Tensor, damage: Tensor, energy: Tensor) -> Tensor:
     """
     n = energy.shape[-1]
     hit = victim >= 0
-    onehot = torch.nn.functional.one_hot(victim.clamp(min=0), n).to(damage.dtype) * hit[..., None]  # [B, K, N]
-    before = torch.cumsum(onehot * damage[..., None], dim=-2) - onehot * damage[..., None]  # exclusive
-    dealt = (before * onehot).sum(-1)  # [B, K] damage the victim took from earlier bullets
-    energy_before = torch.gather(energy, -1, victim.clamp(min=0)) - dealt
-    return hit & ((dealt == 0) | (energy_before >= DISABLED_ENERGY_THRESHOLD))
+    bi, ki = hit.nonzero(as_tuple=True)  # [H] hits in (battle, slot) order
+    v = victim[bi, ki]
+    d = damage[bi, ki]
+    order = torch.argsort(bi * n + v, stable=True)  # group by (battle, victim), slots stay in order
+    key, d_sorted = (bi * n + v)[order], d[order]
+    _, counts = torch.unique_consecutive(key, return_counts=True)
+    total = torch.cumsum(d_sorted, 0)
+    group_start = torch.repeat_interleave(torch.cumsum(counts, 0) - counts, counts)  # [H]
+    dealt_sorted = total - d_sorted - (total[group_start] - d_sorted[group_start])  # exclusive, per group
+    dealt = torch.empty_like(d)
+    dealt[order] = dealt_sorted
+    first_in_group = torch.zeros_like(hit[bi, ki])
+    first_in_group[order] = torch.arange(key.numel(), device=key.device) == group_start
+    alive_before = first_in_group | (energy[bi, v] - dealt >= DISABLED_ENERGY_THRESHOLD)
+    out = torch.zeros_like(hit)
+    out[bi, ki] = alive_before
+    return out
 
 
 def hit_by_bullet_bearing(bullet_heading: Tensor, victim_heading: Tensor) -> Tensor:
@@ -186,21 +209,53 @@ def bullets_hit_bullets(
 ) -> Tensor:
     """``BulletPeer.checkBulletCollision``: bullets of different owners whose segments cross.
 
+    Broad phase: the flying bullets of all battles are sorted by (battle, left end of the segment)
+    and each is paired with the following ones while their x ranges overlap; only pairs whose
+    segment bounding boxes overlap go through the exact test.
+
     Args:
         last_x, last_y, x, y: ``[B, K]`` this turn's segments. owner: ``[B, K]``.
         flying: ``[B, K]`` bullets still flying after the wall and robot tests.
 
     Returns:
-        partner ``[B, K]`` int64 slot of the bullet it collided with, -1.
+        partner ``[B, K]`` int64 slot of the bullet it collided with, -1 (lowest slot if several).
     """
-    pair = flying[..., :, None] & flying[..., None, :] & (owner[..., :, None] != owner[..., None, :])  # [B, K, K]
-    cross = pair & segments_cross(
-        last_x[..., None, :], last_y[..., None, :], x[..., None, :], y[..., None, :],
-        last_x[..., :, None], last_y[..., :, None], x[..., :, None], y[..., :, None],
+    partner = torch.full_like(owner, -1)
+    bi, ki = flying.nonzero(as_tuple=True)  # [M]
+    if bi.numel() < 2:
+        return partner
+    x0, x1 = torch.minimum(last_x[bi, ki], x[bi, ki]), torch.maximum(last_x[bi, ki], x[bi, ki])  # [M]
+    y0, y1 = torch.minimum(last_y[bi, ki], y[bi, ki]), torch.maximum(last_y[bi, ki], y[bi, ki])
+    span = float(x1.max() - x0.min()) + 1.0
+    order = torch.argsort(bi.to(x0.dtype) * (4 * span) + (x0 - x0.min()))  # [M] by battle, then x
+    bi, ki, x0, x1, y0, y1 = bi[order], ki[order], x0[order], x1[order], y0[order], y1[order]
+    pairs_a, pairs_b = [], []
+    for offset in range(1, bi.numel()):  # sweep: ends as soon as no x range reaches `offset` on
+        same = (bi[offset:] == bi[:-offset]) & (x0[offset:] <= x1[:-offset])  # [M - offset]
+        if not bool(same.any()):
+            break
+        hit = same & (y0[offset:] <= y1[:-offset]) & (y1[offset:] >= y0[:-offset])
+        a = hit.nonzero(as_tuple=True)[0]
+        pairs_a.append(a)
+        pairs_b.append(a + offset)
+    if not pairs_a:
+        return partner
+    a, c = torch.cat(pairs_a), torch.cat(pairs_b)
+    b, ka, kc = bi[a], ki[a], ki[c]
+    ok = owner[b, ka] != owner[b, kc]
+    b, ka, kc = b[ok], ka[ok], kc[ok]
+    cross = segments_cross(
+        last_x[b, kc], last_y[b, kc], x[b, kc], y[b, kc], last_x[b, ka], last_y[b, ka], x[b, ka], y[b, ka]
+    ) | segments_cross(
+        last_x[b, ka], last_y[b, ka], x[b, ka], y[b, ka], last_x[b, kc], last_y[b, kc], x[b, kc], y[b, kc]
     )
-    cross = cross | cross.transpose(-1, -2)
-    first = torch.argmax(cross.to(torch.int8), dim=-1)
-    return torch.where(cross.any(-1), first, -1)
+    b, ka, kc = b[cross], ka[cross], kc[cross]
+    big = owner.shape[1]
+    best = torch.full_like(owner, big)  # lowest partner slot per bullet
+    flat = best.view(-1)
+    flat.scatter_reduce_(0, b * big + ka, kc, reduce="amin")
+    flat.scatter_reduce_(0, b * big + kc, ka, reduce="amin")
+    return torch.where(best < big, best, partner)
 
 
 def hit_report_position(

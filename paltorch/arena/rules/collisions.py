@@ -96,19 +96,22 @@ def ram_robots(
     n = x.shape[-1]
     overlap = boxes_intersect(box_x[..., :, None], box_y[..., :, None], other_box_x[..., None, :], other_box_y[..., None, :])
     eye = torch.eye(n, dtype=torch.bool, device=x.device)
-    overlap = overlap & ~eye & active[..., :, None] & active[..., None, :]  # [B, N, N]
-    angle = torch.atan2(x[..., None, :] - x[..., :, None], y[..., None, :] - y[..., :, None])  # [B, N, N]
-    bearing = normal_relative_angle(angle - heading[..., :, None])
-    v = velocity[..., :, None]
+    overlap = overlap & ~eye & active[..., :, None] & active[..., None, :] & (velocity != 0)[..., :, None]  # [B, N, N]
+    b, i, j = overlap.nonzero(as_tuple=True)  # [P] touching pairs (rare): the exact rule runs on these
+    angle = torch.atan2(x[b, j] - x[b, i], y[b, j] - y[b, i])
+    bearing = normal_relative_angle(angle - heading[b, i])
+    v = velocity[b, i]
     ahead = (bearing > -HALF_PI) & (bearing < HALF_PI)
     behind = (bearing < -HALF_PI) | (bearing > HALF_PI)
-    fault = overlap & (((v > 0) & ahead) | ((v < 0) & behind))  # [B, N, N]
-    at_fault = fault.any(-1)
-    first = torch.argmax(fault.to(torch.int8), dim=-1, keepdim=True)  # [B, N, 1] lowest index
-    victim = torch.where(at_fault, first.squeeze(-1), -1)
-    return (
-        victim,
-        torch.gather(angle, -1, first).squeeze(-1),
-        torch.gather(bearing, -1, first).squeeze(-1),
-        at_fault,
-    )
+    fault = ((v > 0) & ahead) | ((v < 0) & behind)
+    b, i, j, angle, bearing = b[fault], i[fault], j[fault], angle[fault], bearing[fault]
+    first = torch.full(x.shape, n, dtype=torch.int64, device=x.device)
+    first.view(-1).scatter_reduce_(0, b * n + i, j, reduce="amin")  # lowest index (Robocode's loop)
+    at_fault = first < n
+    chosen = first[b, i] == j
+    victim = torch.where(at_fault, first, -1)
+    ram_angle = torch.zeros_like(x)
+    ram_bearing = torch.zeros_like(x)
+    ram_angle[b[chosen], i[chosen]] = angle[chosen]
+    ram_bearing[b[chosen], i[chosen]] = bearing[chosen]
+    return victim, ram_angle, ram_bearing, at_fault

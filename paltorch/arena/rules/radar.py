@@ -8,6 +8,8 @@ that did not turn still sees robots on its line). All robots move first, then al
 
 from __future__ import annotations
 
+import math
+
 import torch
 from torch import Tensor
 
@@ -28,6 +30,23 @@ def scan_sweep(last_radar_heading: Tensor, radar_heading: Tensor) -> tuple[Tenso
     return 180.0 * start / PI, 180.0 * sweep / PI
 
 
+# Half the diagonal of a robot box, px: no point of the box is farther from its centre.
+_BOX_HALF_DIAGONAL = 18.0 * math.sqrt(2.0)
+# Margin of the broad phase, rad and px: far above any rounding, far below a robot's size.
+_BROAD_MARGIN = 1e-6
+
+
+def _in_sweep(rel: Tensor, sweep: Tensor, half_width: Tensor) -> Tensor:
+    """Is a target at relative angle ``rel`` (rad, wrapped) within ``half_width`` of the sweep?"""
+    rel = torch.where(sweep < 0, -rel, rel)
+    ext = sweep.abs()
+    out = torch.zeros_like(rel, dtype=torch.bool)
+    for shift in (-TWO_PI, 0.0, TWO_PI):
+        r = rel + shift
+        out = out | ((r >= -half_width) & (r <= ext + half_width))
+    return out
+
+
 def scan(
     x: Tensor,
     y: Tensor,
@@ -41,6 +60,9 @@ def scan(
 ) -> tuple[Tensor, Tensor, Tensor]:
     """Which robots each scanner sees this turn (ScannedRobotEvent), with bearing and distance.
 
+    A broad phase keeps the (scanner, target) pairs whose box can reach the swept sector (by
+    centre distance and angle, with a margin); only those go through the exact Arc2D test.
+
     Args:
         x, y, heading: ``[B, N]`` after all robots moved.
         last_radar_heading, radar_heading: ``[B, N]`` radar before and after the turn.
@@ -53,14 +75,32 @@ def scan(
         body, distance ``[B, N, N]`` between centres (both 0 where not scanned).
     """
     n = x.shape[-1]
-    start, extent = scan_sweep(last_radar_heading, radar_heading)
-    arc = PieArc(x, y, RADAR_SCAN_RADIUS, start, extent).expand(lambda t: t[..., :, None])  # [B, N, 1]
-    bx, by = box_x[..., None, :], box_y[..., None, :]  # [B, 1, N]
-    seen = intersects_line(bx, by, arc.axc, arc.ayc, arc.sx, arc.sy) | arc.intersects_box(bx, by)
     eye = torch.eye(n, dtype=torch.bool, device=x.device)
-    seen = seen & ~eye & scanning[..., :, None] & targets[..., None, :]  # [B, N, N]
-    dx = x[..., None, :] - x[..., :, None]
+    dx = x[..., None, :] - x[..., :, None]  # [B, N, N] scanner i -> target j
     dy = y[..., None, :] - y[..., :, None]
-    bearing = normal_relative_angle(torch.atan2(dx, dy) - heading[..., :, None])
-    distance = torch.hypot(dx, dy)
-    return seen, torch.where(seen, bearing, 0.0), torch.where(seen, distance, 0.0)
+    dist2 = dx * dx + dy * dy
+    sweep = radar_heading - last_radar_heading
+    sweep = torch.where(sweep < -PI, TWO_PI + sweep, torch.where(sweep > PI, sweep - TWO_PI, sweep))  # [B, N]
+    pair = scanning[..., :, None] & targets[..., None, :] & ~eye
+    reach = RADAR_SCAN_RADIUS + _BOX_HALF_DIAGONAL + 1.0
+    pair = pair & (dist2 <= reach * reach)
+    b, i, j = pair.nonzero(as_tuple=True)  # [P] pairs in range
+    dist = torch.sqrt(dist2[b, i, j])
+    rel = normal_relative_angle(torch.atan2(dx[b, i, j], dy[b, i, j]) - last_radar_heading[b, i])
+    ratio = torch.clamp(_BOX_HALF_DIAGONAL / torch.clamp(dist, min=1e-9), max=1.0)
+    half_width = torch.where(dist <= _BOX_HALF_DIAGONAL + 1.0, PI, torch.asin(ratio) + _BROAD_MARGIN)
+    keep = _in_sweep(rel, sweep[b, i], half_width)
+    b, i, j = b[keep], i[keep], j[keep]
+    start, extent = scan_sweep(last_radar_heading[b, i], radar_heading[b, i])
+    arc = PieArc(x[b, i], y[b, i], RADAR_SCAN_RADIUS, start, extent)
+    bx, by = box_x[b, j], box_y[b, j]
+    seen = intersects_line(bx, by, arc.axc, arc.ayc, arc.sx, arc.sy) | arc.intersects_box(bx, by)
+    b, i, j = b[seen], i[seen], j[seen]
+    pdx, pdy = dx[b, i, j], dy[b, i, j]
+    scanned = torch.zeros_like(pair)
+    bearing = torch.zeros_like(dx)
+    distance = torch.zeros_like(dx)
+    scanned[b, i, j] = True
+    bearing[b, i, j] = normal_relative_angle(torch.atan2(pdx, pdy) - heading[b, i])
+    distance[b, i, j] = torch.hypot(pdx, pdy)
+    return scanned, bearing, distance

@@ -1,0 +1,116 @@
+"""Battle-turns per second of paltorch's hot paths, as a table or JSON.
+
+    python scripts/bench.py                       # every part and size, 1 and 2 torch threads
+    python scripts/bench.py --parts arena --sizes 600 --threads 1 --json
+
+Rows: ``part`` (arena: the engine alone with random commands for 10 robots), ``B`` battles,
+``threads`` torch threads, ``device``. Each row is the median of ``--repeats`` timed runs of
+``--turns`` turns after a warm-up; a battle-turn is one turn of one battle.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from paltorch.arena import Arena, ArenaConfig, Commands  # noqa: E402
+
+PARTS = ("arena",)
+DEFAULT_SIZES = (1, 25, 600, 4096)
+_POOL = 32  # distinct random command sets, cycled (their generation is not timed)
+
+
+def random_commands(b: int, n: int, generator: torch.Generator, device: str, dtype: torch.dtype) -> list[Commands]:
+    """A pool of random AdvancedRobot commands: moves, turns, radar sweeps and shots of random power."""
+    pool = []
+    for _ in range(_POOL):
+        c = Commands.idle(b, n, dtype=dtype, device=device)
+
+        def u(lo: float, hi: float) -> torch.Tensor:
+            return (lo + (hi - lo) * torch.rand(b, n, generator=generator, dtype=torch.float64)).to(device, dtype)
+
+        def coin(p: float) -> torch.Tensor:
+            return (torch.rand(b, n, generator=generator) < p).to(device)
+
+        c.distance, c.set_distance = u(-300, 300), coin(0.1)
+        c.body_turn, c.set_body_turn = u(-3.2, 3.2), coin(0.1)
+        c.gun_turn, c.set_gun_turn = u(-3.2, 3.2), coin(0.2)
+        c.radar_turn, c.set_radar_turn = u(-6.3, 6.3), coin(0.2)
+        c.fire_power, c.fire = u(0.1, 3.0), coin(0.5)
+        pool.append(c)
+    return pool
+
+
+def bench_arena(b: int, turns: int, repeats: int, device: str, dtype: str = "float64") -> list[float]:
+    """Battle-turns/s of ``Arena.step`` (rounds restart as they end), one value per repeat."""
+    arena = Arena(ArenaConfig(num_battles=b, device=device, dtype=dtype, seed=1))
+    state = arena.reset()
+    pool = random_commands(b, 10, torch.Generator().manual_seed(0), device, arena.dtype)
+
+    def run(k: int):
+        nonlocal state
+        for i in range(k):
+            state, _ = arena.step(state, pool[i % _POOL], validate=False)
+            if i % 50 == 49:  # restart finished rounds now and then, as a training loop would
+                state = arena.next_round(state)
+        if device != "cpu":
+            torch.cuda.synchronize()
+
+    run(max(10, turns // 5))  # warm-up
+    rates = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        run(turns)
+        rates.append(b * turns / (time.perf_counter() - t0))
+    return rates
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--parts", default=",".join(PARTS), help=f"comma list of {PARTS}")
+    p.add_argument("--sizes", default=",".join(map(str, DEFAULT_SIZES)), help="comma list of B")
+    p.add_argument("--threads", default="1,2", help="comma list of torch thread counts")
+    p.add_argument("--device", default="cpu")
+    p.add_argument("--dtype", default="float64", choices=("float64", "float32"))
+    p.add_argument("--turns", type=int, default=200, help="turns per timed run")
+    p.add_argument("--repeats", type=int, default=5, help="timed runs per row (the median is reported)")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    args = p.parse_args(argv)
+    parts = [s for s in args.parts.split(",") if s]
+    for part in parts:
+        if part not in PARTS:
+            p.error(f"--parts: unknown part {part!r} (allowed: {', '.join(PARTS)})")
+    try:
+        sizes = [int(s) for s in args.sizes.split(",") if s]
+        threads = [int(s) for s in args.threads.split(",") if s]
+    except ValueError:
+        p.error("--sizes and --threads take comma lists of integers")
+    rows = []
+    for part in parts:
+        for th in threads:
+            torch.set_num_threads(th)
+            for b in sizes:
+                turns = max(20, min(args.turns, 200_000 // b)) if b > 600 else args.turns
+                rates = bench_arena(b, turns, args.repeats, args.device, args.dtype)
+                rows.append({
+                    "part": part, "B": b, "threads": th, "device": args.device, "dtype": args.dtype,
+                    "battle_turns_per_s": statistics.median(rates), "turns": turns, "repeats": args.repeats,
+                })  # fmt: skip
+                if not args.json:
+                    r = rows[-1]
+                    print(f"{part:6s} B={b:<5d} threads={th} {args.device} {args.dtype}: {r['battle_turns_per_s']:>12,.0f} battle-turns/s", flush=True)
+    if args.json:
+        print(json.dumps({"rows": rows}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
