@@ -1,0 +1,26 @@
+"""scripts/bench.py runs and prints the documented JSON (a smoke test, no timing asserted)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_bench_json_rows():
+    out = subprocess.run(
+        [sys.executable, "scripts/bench.py", "--parts", "arena", "--sizes", "1,3", "--threads", "1",
+         "--turns", "20", "--repeats", "1", "--json"],
+        cwd=ROOT, capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    rows = json.loads(out.stdout)["rows"]
+    assert [(r["part"], r["B"], r["threads"], r["device"]) for r in rows] == [("arena", 1, 1, "cpu"), ("arena", 3, 1, "cpu")]
+    assert all(r["battle_turns_per_s"] > 0 for r in rows)
+
+
+def test_bench_rejects_unknown_part():
+    out = subprocess.run([sys.executable, "scripts/bench.py", "--parts", "warp"], cwd=ROOT, capture_output=True, text=True)
+    assert out.returncode == 2 and "unknown part 'warp'" in out.stderr
