@@ -22,7 +22,16 @@ from paltorch.arena.rules.bullets import clamp_power, gun_heat
 
 TRACE_FORMAT = "paltorch-robocode-trace/1"
 ROW_QUANTITIES = ("x", "y", "heading", "velocity", "energy", "gunHeat")
-_ROW_INDEX = {"x": 2, "y": 3, "heading": 4, "gunHeading": 5, "radarHeading": 6, "velocity": 7, "energy": 8, "gunHeat": 9}
+_ROW_INDEX = {
+    "x": 2,
+    "y": 3,
+    "heading": 4,
+    "gunHeading": 5,
+    "radarHeading": 6,
+    "velocity": 7,
+    "energy": 8,
+    "gunHeat": 9,
+}
 _REQUIRED = ("battle", "robots", "row_columns")
 # Traces whose outcome depends on Robocode's random processing order (spec §8, §6.4), with why.
 # None of the public traces needs an entry: they were designed to be order independent.
@@ -135,7 +144,13 @@ class ScriptBot:
                 if verb in ("ahead", "back"):
                     cmd["distance"] = value if verb == "ahead" else -value
                 elif verb in ("right", "left", "gunright", "gunleft", "radarright", "radarleft"):
-                    part = "gun_turn" if verb.startswith("gun") else "radar_turn" if verb.startswith("radar") else "body_turn"
+                    part = (
+                        "gun_turn"
+                        if verb.startswith("gun")
+                        else "radar_turn"
+                        if verb.startswith("radar")
+                        else "body_turn"
+                    )
                     sign = 1.0 if verb.endswith("right") else -1.0
                     cmd[part] = sign * value * DEGREES_TO_RADIANS
                 elif verb == "fire":
@@ -272,7 +287,10 @@ class _Replay:
         self.names = [r["name"] for r in trace["robots"]]
         cols = trace["row_columns"]
         self.round_col = cols.index("round") if "round" in cols else None
-        self.rows = [{(row[self.round_col] if self.round_col is not None else 0, row[0]): row for row in r["rows"]} for r in trace["robots"]]
+        self.rows = [
+            {(row[self.round_col] if self.round_col is not None else 0, row[0]): row for row in r["rows"]}
+            for r in trace["robots"]
+        ]
         self.events: list[list[dict]] = [[] for _ in self.bots]
         self.bullets: dict[tuple, tuple] = {}
         self.next_bullet_id = [2] * len(self.bots)
@@ -341,10 +359,14 @@ def _compare_rows(rep: _Replay, i: int, snap: dict, tol: float) -> None:
                 if err > rep.report.max_error[q]:
                     rep.report.max_error[q] = err
                 if err > tol:
-                    rep.report.note(f"{rep.names[j]} r{rep.round} t={t} {k}: arena {snap[k][i][j]!r} trace {row[_ROW_INDEX[k]]!r}")
+                    rep.report.note(
+                        f"{rep.names[j]} r{rep.round} t={t} {k}: arena {snap[k][i][j]!r} trace {row[_ROW_INDEX[k]]!r}"
+                    )
         if STATE_NAMES[snap["state"][i][j]] != row[1]:
             rep.report.state_mismatches += 1
-            rep.report.note(f"{rep.names[j]} r{rep.round} t={t} state: arena {STATE_NAMES[snap['state'][i][j]]} trace {row[1]}")
+            rep.report.note(
+                f"{rep.names[j]} r{rep.round} t={t} state: arena {STATE_NAMES[snap['state'][i][j]]} trace {row[1]}"
+            )
 
 
 def _record_events(rep: _Replay, i: int, t: int, ev, state, alive0: list[bool], decided_now: bool) -> None:

@@ -106,7 +106,10 @@ def main(argv: list[str] | None = None) -> int:
                 })  # fmt: skip
                 if not args.json:
                     r = rows[-1]
-                    print(f"{part:6s} B={b:<5d} threads={th} {args.device} {args.dtype}: {r['battle_turns_per_s']:>12,.0f} battle-turns/s", flush=True)
+                    print(
+                        f"{part:6s} B={b:<5d} threads={th} {args.device} {args.dtype}: {r['battle_turns_per_s']:>12,.0f} battle-turns/s",
+                        flush=True,
+                    )
     if args.json:
         print(json.dumps({"rows": rows}))
     return 0

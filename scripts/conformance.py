@@ -1,6 +1,6 @@
 """Replays real-Robocode traces through the batched arena; exit status 0 only if all pass.
 
-    python scripts/conformance.py tests/data/robocode [--tolerance 1e-9]
+python scripts/conformance.py tests/data/robocode [--tolerance 1e-9]
 """
 
 from __future__ import annotations

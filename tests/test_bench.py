@@ -17,10 +17,15 @@ def test_bench_json_rows():
         cwd=ROOT, capture_output=True, text=True, check=True,
     )  # fmt: skip
     rows = json.loads(out.stdout)["rows"]
-    assert [(r["part"], r["B"], r["threads"], r["device"]) for r in rows] == [("arena", 1, 1, "cpu"), ("arena", 3, 1, "cpu")]
+    assert [(r["part"], r["B"], r["threads"], r["device"]) for r in rows] == [
+        ("arena", 1, 1, "cpu"),
+        ("arena", 3, 1, "cpu"),
+    ]
     assert all(r["battle_turns_per_s"] > 0 for r in rows)
 
 
 def test_bench_rejects_unknown_part():
-    out = subprocess.run([sys.executable, "scripts/bench.py", "--parts", "warp"], cwd=ROOT, capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "scripts/bench.py", "--parts", "warp"], cwd=ROOT, capture_output=True, text=True
+    )
     assert out.returncode == 2 and "unknown part 'warp'" in out.stderr

@@ -63,4 +63,6 @@ class Commands:
     def validate(self) -> None:
         """Raises ``ValueError`` for a fire power that is not finite (it would put NaN in the state)."""
         if not bool(torch.isfinite(self.fire_power).logical_or(~self.fire).all()):
-            raise ValueError("Commands.fire_power must be finite where Commands.fire is set (allowed: any finite power)")
+            raise ValueError(
+                "Commands.fire_power must be finite where Commands.fire is set (allowed: any finite power)"
+            )

@@ -66,7 +66,9 @@ class ArenaConfig:
             raise ValueError("arena.teams must list at least one robot")
         if self.kinds is not None:
             if len(self.kinds) != len(self.teams):
-                raise ValueError(f"arena.kinds must have one entry per robot ({len(self.teams)}), got {len(self.kinds)}")
+                raise ValueError(
+                    f"arena.kinds must have one entry per robot ({len(self.teams)}), got {len(self.kinds)}"
+                )
             for i, kind in enumerate(self.kinds):
                 check_robot_kind(f"arena.kinds[{i}]", kind)
         if not self.gun_cooling_rate > 0:
@@ -91,8 +93,10 @@ class ArenaConfig:
 
 def check_field_size(key: str, value: float) -> None:
     """Raises ``ValueError`` unless ``value`` is an integer in [400, 5000] (spec §1.1)."""
-    if isinstance(value, bool) or not float(value).is_integer() or not (
-        MIN_BATTLEFIELD_SIZE <= value <= MAX_BATTLEFIELD_SIZE
+    if (
+        isinstance(value, bool)
+        or not float(value).is_integer()
+        or not (MIN_BATTLEFIELD_SIZE <= value <= MAX_BATTLEFIELD_SIZE)
     ):
         raise ValueError(
             f"arena.{key} must be an integer in [{MIN_BATTLEFIELD_SIZE}, {MAX_BATTLEFIELD_SIZE}] px, got {value!r}"

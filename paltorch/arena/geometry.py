@@ -131,13 +131,21 @@ class PieArc:
         xw = bx + ROBOT_WIDTH
         yh = by + ROBOT_WIDTH
         in_bbox = ~((bx >= self.axw) | (by >= self.ayh) | (xw <= self.ax) | (yh <= self.ay))
-        axis_h = (self.ayc >= by) & (self.ayc <= yh) & (
-            ((self.sx < xw) & (self.ex < xw) & (self.axc < xw) & (self.axw > bx) & self.has_0)
-            | ((self.sx > bx) & (self.ex > bx) & (self.axc > bx) & (self.ax < xw) & self.has_180)
+        axis_h = (
+            (self.ayc >= by)
+            & (self.ayc <= yh)
+            & (
+                ((self.sx < xw) & (self.ex < xw) & (self.axc < xw) & (self.axw > bx) & self.has_0)
+                | ((self.sx > bx) & (self.ex > bx) & (self.axc > bx) & (self.ax < xw) & self.has_180)
+            )
         )
-        axis_v = (self.axc >= bx) & (self.axc <= xw) & (
-            ((self.sy > by) & (self.ey > by) & (self.ayc > by) & (self.ay < yh) & self.has_90)
-            | ((self.sy < yh) & (self.ey < yh) & (self.ayc < yh) & (self.ayh > by) & self.has_270)
+        axis_v = (
+            (self.axc >= bx)
+            & (self.axc <= xw)
+            & (
+                ((self.sy > by) & (self.ey > by) & (self.ayc > by) & (self.ay < yh) & self.has_90)
+                | ((self.sy < yh) & (self.ey < yh) & (self.ayc < yh) & (self.ayh > by) & self.has_270)
+            )
         )
         slices = intersects_line(bx, by, self.axc, self.ayc, self.sx, self.sy) | intersects_line(
             bx, by, self.axc, self.ayc, self.ex, self.ey

@@ -60,7 +60,8 @@ def _place(state: ArenaState, positions: Tensor | None) -> tuple[Tensor, Tensor,
     for i in range(n):  # placement is sequential by definition; runs once per round start
         bx, by = box_corner(x), box_corner(y)  # [B, N] boxes placed so far
 
-        def free(cx: Tensor, cy: Tensor) -> Tensor:  # [B, C] spot intersects no placed robot
+        def free(cx: Tensor, cy: Tensor, bx: Tensor = bx, by: Tensor = by, placed: Tensor = placed) -> Tensor:
+            """``[B, C]``: the spot's box intersects no robot placed so far."""
             hit = boxes_intersect(box_corner(cx)[..., None], box_corner(cy)[..., None], bx[:, None, :], by[:, None, :])
             return ~(hit & placed[:, None, :]).any(-1)
 
@@ -104,10 +105,12 @@ def start_round(state: ArenaState, mask: Tensor | None = None, positions: Tensor
         mask: ``[B]`` battles to restart.
         positions: ``[B, N, 3]`` start x, y (px) and heading (rad) or NaN for random (spec §13.1).
     """
-    b, n = state.num_battles, state.num_robots
+    b = state.num_battles
     device, dtype = state.x.device, state.x.dtype
     if mask is None:
         mask = torch.ones(b, dtype=torch.bool, device=device)
+    elif not bool(mask.any()):  # nothing to restart (one host read, outside the per-turn step)
+        return state
     played = state.time > 0
     fresh = state.replace(round=torch.where(mask & played, state.round + 1, state.round))
     x, y, heading = _place(fresh, positions)

@@ -38,7 +38,8 @@ from paltorch.arena.constants import (
 from paltorch.arena.events import TurnEvents
 from paltorch.arena.geometry import box_corner
 from paltorch.arena.rules import bullets as bullet_rules
-from paltorch.arena.rules import collisions, energy as energy_rules, movement, radar, teams
+from paltorch.arena.rules import collisions, movement, radar, teams
+from paltorch.arena.rules import energy as energy_rules
 from paltorch.arena.state import ArenaState
 
 # A robot rammed by more than this many robots in one turn loses the rest in one subtraction.
@@ -85,15 +86,11 @@ def _apply_setters(s: ArenaState, c: Commands, alive: Tensor) -> dict[str, Tenso
         ),
         "adjust_gun": torch.where(c.set_adjust_gun_for_body, c.adjust_gun_for_body, s.adjust_gun_for_body),
         "adjust_radar_gun": torch.where(c.set_adjust_radar_for_gun, c.adjust_radar_for_gun, s.adjust_radar_for_gun),
-        "adjust_radar_body": torch.where(
-            c.set_adjust_radar_for_body, c.adjust_radar_for_body, s.adjust_radar_for_body
-        ),
+        "adjust_radar_body": torch.where(c.set_adjust_radar_for_body, c.adjust_radar_for_body, s.adjust_radar_for_body),
     }
 
 
-def _kill_effects(
-    s: ArenaState, died: Tensor, alive: Tensor, energy: Tensor
-) -> tuple[Tensor, Tensor, Tensor]:
+def _kill_effects(s: ArenaState, died: Tensor, alive: Tensor, energy: Tensor) -> tuple[Tensor, Tensor, Tensor]:
     """``RobotPeer.kill``: living teammates of a dead leader lose 30; each death is 10 of activity.
 
     Returns:
@@ -187,7 +184,9 @@ def step(state: ArenaState, commands: Commands, validate: bool = True) -> tuple[
         s.heading, s.gun_heading, s.radar_heading, body_rem, gun_rem, radar_rem,
         s.velocity, cmd["max_turn_rate"], cmd["adjust_gun"], cmd["adjust_radar_body"], s.in_collision | ~alive,
     )  # fmt: skip
-    gun_h2, radar_h2, gun_rem2, radar_rem2 = movement.turn_gun(gun_h, radar_h, gun_rem, radar_rem, cmd["adjust_radar_gun"])
+    gun_h2, radar_h2, gun_rem2, radar_rem2 = movement.turn_gun(
+        gun_h, radar_h, gun_rem, radar_rem, cmd["adjust_radar_gun"]
+    )
     radar_h2, radar_rem2 = movement.turn_radar(radar_h2, radar_rem2)
     gun_h, gun_rem = torch.where(alive, gun_h2, s.gun_heading), torch.where(alive, gun_rem2, gun_rem)
     radar_h, radar_rem = torch.where(alive, radar_h2, s.radar_heading), torch.where(alive, radar_rem2, radar_rem)

@@ -57,6 +57,8 @@ def run(state: ArenaState, cmd: Commands, turns: int):
     events = []
     n = state.num_robots
     for t in range(turns):
-        state, ev = __import__("paltorch.arena", fromlist=["step"]).step(state, cmd if t == 0 else Commands.idle(state.num_battles, n))
+        state, ev = __import__("paltorch.arena", fromlist=["step"]).step(
+            state, cmd if t == 0 else Commands.idle(state.num_battles, n)
+        )
         events.append(ev)
     return state, events

@@ -28,8 +28,8 @@ from paltorch.arena.constants import (
     MAX_BULLET_POWER,
     MIN_BULLET_POWER,
     PI,
+    ROBOT_WIDTH,
 )
-from paltorch.arena.constants import ROBOT_WIDTH
 from paltorch.arena.geometry import box_contains, intersects_line
 
 
@@ -74,9 +74,7 @@ def can_fire(fire: Tensor, gun_heat_now: Tensor, energy: Tensor, alive: Tensor) 
     return fire & alive & (gun_heat_now == 0) & (energy > 0)
 
 
-def place_bullets(
-    bullet_active: Tensor, shoot: Tensor, bullets_per_robot: int
-) -> tuple[Tensor, Tensor, Tensor]:
+def place_bullets(bullet_active: Tensor, shoot: Tensor, bullets_per_robot: int) -> tuple[Tensor, Tensor, Tensor]:
     """First free slot in each shooter's own ring of slots.
 
     Args:
@@ -204,9 +202,7 @@ def segments_cross(
     return (ua >= 0) & (ua <= 1) & (ub >= 0) & (ub <= 1)
 
 
-def bullets_hit_bullets(
-    last_x: Tensor, last_y: Tensor, x: Tensor, y: Tensor, owner: Tensor, flying: Tensor
-) -> Tensor:
+def bullets_hit_bullets(last_x: Tensor, last_y: Tensor, x: Tensor, y: Tensor, owner: Tensor, flying: Tensor) -> Tensor:
     """``BulletPeer.checkBulletCollision``: bullets of different owners whose segments cross.
 
     Broad phase: the flying bullets of all battles are sorted by (battle, left end of the segment)

@@ -12,8 +12,14 @@ import torch
 from torch import Tensor
 
 from paltorch.arena.angles import normal_relative_angle
-from paltorch.arena.constants import HALF_PI, PI, ROBOT_HALF_WIDTH, THREE_HALF_PI, WALL_DAMAGE_OFFSET
-from paltorch.arena.constants import WALL_DAMAGE_SPEED_FACTOR
+from paltorch.arena.constants import (
+    HALF_PI,
+    PI,
+    ROBOT_HALF_WIDTH,
+    THREE_HALF_PI,
+    WALL_DAMAGE_OFFSET,
+    WALL_DAMAGE_SPEED_FACTOR,
+)
 from paltorch.arena.geometry import boxes_intersect
 
 
@@ -94,7 +100,9 @@ def ram_robots(
         bearing ``[B, N]`` (victim relative to the rammer's body), at_fault ``[B, N]`` bool.
     """
     n = x.shape[-1]
-    overlap = boxes_intersect(box_x[..., :, None], box_y[..., :, None], other_box_x[..., None, :], other_box_y[..., None, :])
+    overlap = boxes_intersect(
+        box_x[..., :, None], box_y[..., :, None], other_box_x[..., None, :], other_box_y[..., None, :]
+    )
     eye = torch.eye(n, dtype=torch.bool, device=x.device)
     overlap = overlap & ~eye & active[..., :, None] & active[..., None, :] & (velocity != 0)[..., :, None]  # [B, N, N]
     b, i, j = overlap.nonzero(as_tuple=True)  # [P] touching pairs (rare): the exact rule runs on these

@@ -79,8 +79,10 @@ def distance_to_stop(velocity: Tensor) -> Tensor:
 
 def _clamped_step(remaining: Tensor, rate: Tensor | float) -> Tensor:
     """The turn of this turn: ``remaining`` limited to ``+-rate`` (the branches of updateHeading)."""
-    return torch.clamp(remaining, -rate, rate) if isinstance(rate, float) else torch.maximum(
-        torch.minimum(remaining, rate), -rate
+    return (
+        torch.clamp(remaining, -rate, rate)
+        if isinstance(rate, float)
+        else torch.maximum(torch.minimum(remaining, rate), -rate)
     )
 
 
