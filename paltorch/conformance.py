@@ -278,6 +278,7 @@ class _Replay:
 
     def __init__(self, trace: dict, messages: dict[str, int]) -> None:
         self.trace = trace
+        self.messages = messages
         self.name = Path(trace["_path"]).stem
         b = trace["battle"]
         self.rounds = int(b.get("numRounds", 1))
@@ -301,9 +302,10 @@ class _Replay:
         self.report = TraceReport(self.name, order_effect=KNOWN_ORDER_EFFECTS.get(self.name))
 
     def last_turn(self, decided: int) -> int:
-        if self.natural or decided >= 0:
-            return decided + ROUND_TAIL_TURNS if decided >= 0 else 10**9
-        return self.recorded
+        """The round's last turn: the end of the 150-turn tail, or where the recording stopped."""
+        if decided >= 0:
+            return min(decided + ROUND_TAIL_TURNS, 10**9 if self.natural else self.recorded)
+        return 10**9 if self.natural else self.recorded
 
 
 def _build_batch(replays: list[_Replay]) -> tuple:
@@ -428,7 +430,7 @@ def _record_events(rep: _Replay, i: int, t: int, ev, state, alive0: list[bool], 
     for j in range(nb):
         m = g["message"][j]
         if m >= 0:
-            text = next(s for s, c in _MESSAGES.items() if c == m)
+            text = next(s for s, c in rep.messages.items() if c == m)
             for k in range(nb):
                 if k != j and team[k] == team[j] and alive[k]:
                     add(k, "Message", sender=names[j], message=text)
@@ -446,7 +448,6 @@ def _record_events(rep: _Replay, i: int, t: int, ev, state, alive0: list[bool], 
                     add(j, "Win")
 
 
-_MESSAGES: dict[str, int] = {}
 _EVENT_TENSORS = (
     "scanned", "scan_bearing", "scan_distance", "wall_hit", "wall_bearing", "ram_victim", "ram_bearing",
     "ram_victim_bearing", "bullet_victim", "bullet_owner", "bullet_power", "bullet_hit_bearing", "bullet_missed",
@@ -475,8 +476,8 @@ def run_conformance(paths: list[str | Path], tolerance: float = 1e-9) -> list[Tr
     traces = [load_trace(p) for p in paths]
     if not traces:
         raise ValueError("no trace files given")
-    _MESSAGES.clear()
-    replays = [_Replay(t, _MESSAGES) for t in traces]
+    messages: dict[str, int] = {}  # broadcast text -> int64 code, shared by the batch
+    replays = [_Replay(t, messages) for t in traces]
     state, positions = _build_batch(replays)
     b, n = state.num_battles, state.num_robots
     fields_ = ("distance", "body_turn", "gun_turn", "radar_turn", "max_velocity", "max_turn_rate", "fire_power",
@@ -544,21 +545,14 @@ def run_conformance(paths: list[str | Path], tolerance: float = 1e-9) -> list[Tr
         if bool(restart.any()):
             state = start_round(state, restart, positions)
     for rep in replays:
-        limit = None
         for j, robot in enumerate(rep.trace["robots"]):
-            expected = [e for e in robot["events"] if _halt_ok(rep, e)]
-            got = [e for e in rep.events[j] if _halt_ok(rep, e)]
-            _compare_events(expected, got, tolerance, rep.report, rep.names[j])
-        _compare_bullets(rep, tolerance, limit)
+            _compare_events(robot["events"], rep.events[j], tolerance, rep.report, rep.names[j])
+        _compare_bullets(rep, tolerance)
     return [r.report for r in replays]
 
 
-def _halt_ok(rep: _Replay, ev: dict) -> bool:
-    """Events up to the halt in the round tail (decisive turn + 120) are compared."""
-    return True
-
-
-def _compare_bullets(rep: _Replay, tol: float, limit) -> None:
+def _compare_bullets(rep: _Replay, tol: float) -> None:
+    """Bullet-table rows of the trace against the arena's, keyed by (round, t, owner, bullet id)."""
     expected = _expected_bullets(rep.trace)
     recorded_t = {(k[0], k[1]) for k in expected}
     for key, (st, x, y) in expected.items():
