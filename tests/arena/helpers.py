@@ -6,7 +6,7 @@ import math
 
 import torch
 
-from paltorch.arena import ArenaState, Commands, new_state
+from paltorch.arena import ArenaState, Commands, new_state, step
 
 
 def scene(
@@ -57,8 +57,6 @@ def run(state: ArenaState, cmd: Commands, turns: int):
     events = []
     n = state.num_robots
     for t in range(turns):
-        state, ev = __import__("paltorch.arena", fromlist=["step"]).step(
-            state, cmd if t == 0 else Commands.idle(state.num_battles, n)
-        )
+        state, ev = step(state, cmd if t == 0 else Commands.idle(state.num_battles, n))
         events.append(ev)
     return state, events
