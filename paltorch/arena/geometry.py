@@ -111,13 +111,6 @@ class PieArc:
         self.has_180 = arc_contains_angle(start, extent, 180.0)
         self.has_270 = arc_contains_angle(start, extent, 270.0)
 
-    def expand(self, fn) -> PieArc:
-        """The same arc with ``fn`` (e.g. ``lambda t: t[..., :, None]``) applied to every field."""
-        out = object.__new__(PieArc)
-        for k, v in vars(self).items():
-            setattr(out, k, fn(v) if isinstance(v, Tensor) else v)
-        return out
-
     def contains(self, px: Tensor, py: Tensor) -> Tensor:
         """``Arc2D.contains(x, y)`` for a PIE arc."""
         normx = (px - self.ax) / self.size - 0.5
@@ -126,8 +119,15 @@ class PieArc:
         ang = -(torch.atan2(normy, normx) * RADIANS_TO_DEGREES)
         return inside & arc_contains_angle(self.start, self.extent, ang)
 
-    def intersects_box(self, bx: Tensor, by: Tensor) -> Tensor:
-        """``Arc2D.intersects(rect)`` of this PIE arc and a 36x36 box with lower corner (bx, by)."""
+    def start_line_touches(self, bx: Tensor, by: Tensor) -> Tensor:
+        """The box touches the segment from the centre to the start point (``intersectsLine``)."""
+        return intersects_line(bx, by, self.axc, self.ayc, self.sx, self.sy)
+
+    def intersects_box(self, bx: Tensor, by: Tensor, start_line: Tensor | None = None) -> Tensor:
+        """``Arc2D.intersects(rect)`` of this PIE arc and a 36x36 box with lower corner (bx, by).
+
+        ``start_line``: ``start_line_touches(bx, by)`` if the caller has it already.
+        """
         xw = bx + ROBOT_WIDTH
         yh = by + ROBOT_WIDTH
         in_bbox = ~((bx >= self.axw) | (by >= self.ayh) | (xw <= self.ax) | (yh <= self.ay))
@@ -147,8 +147,8 @@ class PieArc:
                 | ((self.sy < yh) & (self.ey < yh) & (self.ayc < yh) & (self.ayh > by) & self.has_270)
             )
         )
-        slices = intersects_line(bx, by, self.axc, self.ayc, self.sx, self.sy) | intersects_line(
-            bx, by, self.axc, self.ayc, self.ex, self.ey
-        )
+        if start_line is None:
+            start_line = self.start_line_touches(bx, by)
+        slices = start_line | intersects_line(bx, by, self.axc, self.ayc, self.ex, self.ey)
         corners = self.contains(bx, by) | self.contains(xw, by) | self.contains(bx, yh) | self.contains(xw, yh)
         return (self.extent != 0.0) & in_bbox & (axis_h | axis_v | slices | corners)

@@ -15,7 +15,7 @@ from torch import Tensor
 
 from paltorch.arena.angles import normal_absolute_angle, normal_relative_angle
 from paltorch.arena.constants import HALF_PI, PI, RADAR_SCAN_RADIUS, TWO_PI
-from paltorch.arena.geometry import PieArc, intersects_line
+from paltorch.arena.geometry import PieArc
 
 
 def scan_sweep(last_radar_heading: Tensor, radar_heading: Tensor) -> tuple[Tensor, Tensor]:
@@ -94,7 +94,8 @@ def scan(
     start, extent = scan_sweep(last_radar_heading[b, i], radar_heading[b, i])
     arc = PieArc(x[b, i], y[b, i], RADAR_SCAN_RADIUS, start, extent)
     bx, by = box_x[b, j], box_y[b, j]
-    seen = intersects_line(bx, by, arc.axc, arc.ayc, arc.sx, arc.sy) | arc.intersects_box(bx, by)
+    start_line = arc.start_line_touches(bx, by)  # RobotPeer.intersects tests it before Arc2D.intersects
+    seen = start_line | arc.intersects_box(bx, by, start_line)
     b, i, j = b[seen], i[seen], j[seen]
     pdx, pdy = dx[b, i, j], dy[b, i, j]
     scanned = torch.zeros_like(pair)
