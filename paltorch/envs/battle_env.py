@@ -1,0 +1,244 @@
+"""``BattleEnv``: B Robocode battles of two teams as one TorchRL ``EnvBase`` (DESIGN §2, §4).
+
+One env step is one Robocode turn of every battle. Team 0 is a PAL team; team 1 is the opponent,
+``"static"`` (the MyFirstTeam port, whose agents are never asked to act) or ``"learning"`` (a
+second PAL team), chosen per battle so that one batch can mix both. Each role is a group
+``[B, T, R]`` (T = 2 teams, R robots per team) with:
+
+- ``observation``: Table 2 state (Categorical 72), the same for a robot's three agents;
+- ``mask``: the agent chooses a new action at this step (its previous action completed);
+- ``action``: Categorical 4 / 5 / 4. **Actions of agents whose mask is False are ignored**: a
+  running action goes on until it completes;
+- ``reward`` ``[B, T, R, 1]``: the Eq. 2 base reward of an action that completed in this step,
+  0 otherwise;
+- ``completed`` / ``terminal``: the action ended at this step / because the robot died or the
+  round was decided (no bootstrap).
+
+``robots`` ``[B, T, R]`` holds per-robot round figures for metrics (energy, alive, start energy,
+turns fought, shots, hits). Root ``done`` / ``terminated`` ``[B, 1]`` mark the end of a round
+(after the optional tail); ``truncated`` marks a round cut at ``max_round_turns``. A reset
+(partial through ``"_reset"``) starts the next round of those battles only; Q-tables are not the
+env's business. The battles' random streams come from ``seed`` and ``battle_ids``; the global torch
+RNG is never used.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torchrl.data import Categorical, Composite, Unbounded
+from torchrl.envs import EnvBase
+
+from paltorch.arena import ArenaConfig, ArenaState, start_round, step
+from paltorch.robots.lineup import Lineup, check_kinds
+from paltorch.robots.perception import NUM_STATES
+from paltorch.robots.programs import NUM_ACTIONS, ROLES, PalPrograms
+from paltorch.robots.sample_team import SampleTeamPrograms
+from paltorch.robots.tactics import Tactics
+
+OPPONENTS = ("static", "learning")
+NUM_TEAMS = 2
+ROBOT_KEYS = ("energy", "energy_start", "alive", "turns_fought", "shots", "hits", "teammate_hits")
+
+
+class BattleEnv(EnvBase):
+    """B battles of PAL team 0 against opponent team 1; one step = one turn (see the module docstring).
+
+    Args:
+        num_battles: B.
+        opponent: ``"static"``, ``"learning"``, or one of them per battle.
+        tactics: ``Tactics`` or a mapping of its keys (DESIGN [A] defaults).
+        robots_per_team: R (the paper: 5). Robot 0 of each team is its leader.
+        width, height, gun_cooling_rate, inactivity_time, round_tail_turns: the arena
+            (``ArenaConfig``; the paper: Robocode defaults, no tail).
+        max_round_turns: cut a round after this many turns (``truncated``); None = never.
+        dtype: ``"float64"`` (trace-exact arena) or ``"float32"``.
+        device: torch device.
+        seed: seed of the battles' random streams.
+        battle_ids: ``[B]`` ids of the battles in the experiment (default ``0..B-1``); a battle's
+            numbers depend only on (seed, battle id), not on the rest of the batch.
+    """
+
+    def __init__(
+        self,
+        num_battles: int = 1,
+        opponent: str | Sequence[str] = "static",
+        tactics: Tactics | dict | None = None,
+        robots_per_team: int = 5,
+        width: int = 800,
+        height: int = 600,
+        gun_cooling_rate: float = 0.1,
+        inactivity_time: int = 450,
+        round_tail_turns: int = 0,
+        max_round_turns: int | None = None,
+        dtype: str = "float64",
+        device: str | torch.device = "cpu",
+        seed: int = 0,
+        battle_ids: torch.Tensor | Sequence[int] | None = None,
+    ) -> None:
+        if isinstance(robots_per_team, bool) or int(robots_per_team) != robots_per_team or robots_per_team < 1:
+            raise ValueError(f"robots_per_team must be an integer >= 1, got {robots_per_team!r}")
+        if max_round_turns is not None and (int(max_round_turns) != max_round_turns or max_round_turns < 1):
+            raise ValueError(f"max_round_turns must be an integer >= 1 or None, got {max_round_turns!r}")
+        b, r = int(num_battles), int(robots_per_team)
+        n = NUM_TEAMS * r
+        self.arena_config = ArenaConfig(
+            num_battles=b, width=width, height=height, teams=[0] * r + [1] * r, gun_cooling_rate=gun_cooling_rate,
+            inactivity_time=inactivity_time, round_tail_turns=round_tail_turns, dtype=dtype, device=str(device),
+            seed=seed,
+        )  # fmt: skip
+        self.tactics = tactics if isinstance(tactics, Tactics) else Tactics.from_dict(tactics)
+        self.opponents = check_kinds("opponent", opponent, b, OPPONENTS)
+        super().__init__(device=device, batch_size=torch.Size([b]))
+        self.num_battles, self.robots_per_team, self.num_robots = b, r, n
+        self.max_round_turns = max_round_turns
+        self.float_dtype = self.arena_config.torch_dtype
+        self.seed = int(seed)
+        dev = self.device
+        ids = torch.arange(b) if battle_ids is None else torch.as_tensor(battle_ids, dtype=torch.int64)
+        if ids.shape != (b,):
+            raise ValueError(f"battle_ids must have {b} entries, got shape {tuple(ids.shape)}")
+        self.battle_ids = ids.to(dev)
+        team1 = ["sample_team" if o == "static" else "pal" for o in self.opponents]
+        self.lineup = Lineup.build((["pal"] * b, team1), r, dev)
+        self.scripted = self.lineup.scripted  # [B, N] robots run by the sample team
+        self.pal = PalPrograms(b, n, self.tactics, self.float_dtype, dev)
+        self.sample = SampleTeamPrograms(b, n, self.float_dtype, dev)
+        self.state: ArenaState | None = None
+        self._choose = {role: torch.zeros(b, n, dtype=torch.bool, device=dev) for role in ROLES}
+        self._round_stats: dict[str, torch.Tensor] = {}
+        self._winner = torch.zeros(b, dtype=torch.int64, device=dev)  # [B] 0 none/draw, 1 team 0, 2 team 1
+        self._make_specs()
+
+    # ---------------------------------------------------------------- specs
+    def _make_specs(self) -> None:
+        b, r, dev = self.num_battles, self.robots_per_team, self.device
+        shape = (b, NUM_TEAMS, r)
+        boolean = lambda: Categorical(2, shape=shape, dtype=torch.bool, device=dev)  # noqa: E731
+        obs, act, rew = {}, {}, {}
+        for role in ROLES:
+            obs[role] = Composite(
+                observation=Categorical(NUM_STATES, shape=shape, dtype=torch.int64, device=dev),
+                mask=boolean(), completed=boolean(), terminal=boolean(), shape=shape, device=dev,
+            )  # fmt: skip
+            act[role] = Composite(
+                action=Categorical(NUM_ACTIONS[role], shape=shape, dtype=torch.int64, device=dev),
+                shape=shape,
+                device=dev,
+            )
+            rew[role] = Composite(
+                reward=Unbounded(shape=(*shape, 1), dtype=self.float_dtype, device=dev), shape=shape, device=dev
+            )
+        fl = lambda: Unbounded(shape=shape, dtype=self.float_dtype, device=dev)  # noqa: E731
+        it = lambda: Unbounded(shape=shape, dtype=torch.int64, device=dev)  # noqa: E731
+        obs["robots"] = Composite(
+            energy=fl(), energy_start=fl(), alive=boolean(), turns_fought=it(), shots=it(), hits=it(),
+            teammate_hits=it(), shape=shape, device=dev,
+        )  # fmt: skip
+        root = (b, 1)
+        obs["round"] = Unbounded(shape=root, dtype=torch.int64, device=dev)
+        obs["turn"] = Unbounded(shape=root, dtype=torch.int64, device=dev)
+        obs["winner"] = Categorical(NUM_TEAMS + 1, shape=root, dtype=torch.int64, device=dev)  # team + 1, 0 = none
+        self.observation_spec = Composite(obs, shape=(b,), device=dev)
+        self.action_spec = Composite(act, shape=(b,), device=dev)
+        self.reward_spec = Composite(rew, shape=(b,), device=dev)
+        self.done_spec = Composite(
+            done=Categorical(2, shape=root, dtype=torch.bool, device=dev),
+            terminated=Categorical(2, shape=root, dtype=torch.bool, device=dev),
+            truncated=Categorical(2, shape=root, dtype=torch.bool, device=dev),
+            shape=(b,), device=dev,
+        )  # fmt: skip
+
+    # ---------------------------------------------------------------- helpers
+    def _grouped(self, t: torch.Tensor) -> torch.Tensor:
+        """``[B, N, ...] -> [B, T, R, ...]``."""
+        return t.reshape(self.num_battles, NUM_TEAMS, self.robots_per_team, *t.shape[2:])
+
+    def _flat(self, t: torch.Tensor) -> torch.Tensor:
+        """``[B, T, R] -> [B, N]``."""
+        return t.reshape(self.num_battles, self.num_robots)
+
+    def _start_stats(self, mask: torch.Tensor) -> None:
+        s, m = self.state, mask[:, None]
+        izeros = torch.zeros_like(s.team)
+        fresh = {
+            "energy_start": s.energy, "turns_fought": izeros, "shots": izeros, "hits": izeros, "teammate_hits": izeros,
+        }  # fmt: skip
+        if not self._round_stats:
+            self._round_stats = {k: v.clone() for k, v in fresh.items()}
+        else:
+            self._round_stats = {k: torch.where(m, fresh[k], self._round_stats[k]) for k, v in fresh.items()}
+
+    def _output(self, report=None, done=None, truncated=None) -> TensorDict:
+        s, b, r, dev = self.state, self.num_battles, self.robots_per_team, self.device
+        shape = (b, NUM_TEAMS, r)
+        pal_agent = ~self.scripted
+        state_index = self.pal.observation(s) if report is None else report.state_index
+        out = {}
+        false = torch.zeros(shape, dtype=torch.bool, device=dev)
+        for role in ROLES:
+            self._choose[role] = (
+                (s.alive & ~s.round_over[:, None] & pal_agent) if report is None else (report.choose[role] & pal_agent)
+            )
+            group = {
+                "observation": self._grouped(state_index),
+                "mask": self._grouped(self._choose[role]),
+                "completed": false if report is None else self._grouped(report.completed[role] & pal_agent),
+                "terminal": false if report is None else self._grouped(report.terminal[role] & pal_agent),
+            }
+            if report is not None:
+                group["reward"] = self._grouped(torch.where(pal_agent, report.reward[role], 0.0))[..., None]
+            out[role] = TensorDict(group, batch_size=shape, device=dev)
+        robots = {k: self._grouped(v) for k, v in self._round_stats.items()}
+        robots["energy"], robots["alive"] = self._grouped(s.energy), self._grouped(s.alive)
+        out["robots"] = TensorDict(robots, batch_size=shape, device=dev)
+        out["round"], out["turn"], out["winner"] = s.round[:, None], s.time[:, None], self._winner[:, None].clone()
+        if done is None:
+            done = truncated = torch.zeros(b, 1, dtype=torch.bool, device=dev)
+        out["done"], out["terminated"], out["truncated"] = done | truncated, done, truncated
+        return TensorDict(out, batch_size=(b,), device=dev)
+
+    # ---------------------------------------------------------------- EnvBase API
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDict:
+        b, dev = self.num_battles, self.device
+        mask = None if tensordict is None else tensordict.get("_reset", None)
+        mask = torch.ones(b, dtype=torch.bool, device=dev) if mask is None else mask.reshape(b).to(dev)
+        if self.state is None:
+            self.state = self.lineup.new_state(self.arena_config, self.seed, self.battle_ids)
+            mask = torch.ones(b, dtype=torch.bool, device=dev)
+        else:
+            self.state = start_round(self.state, mask)
+        self._winner = torch.where(mask, 0, self._winner)
+        self.pal.start_round(mask)
+        self.sample.start_round(mask, self.state)
+        self._start_stats(mask)
+        return self._output()
+
+    def _step(self, tensordict: TensorDictBase) -> TensorDict:
+        s = self.state
+        actions = {role: self._flat(tensordict.get((role, "action"))) for role in ROLES}
+        commands = self.lineup.merge(self.sample.commands(s), self.pal.commands(s, actions, self._choose))
+        self.state, events = step(s, commands, validate=False)
+        report = self.pal.after_turn(self.state, self.lineup.pal_view(events))
+        team = events.winner_team  # decided: the surviving team's id (0 or R), -1 for a draw
+        code = torch.where(team < 0, 0, torch.where(team == 0, 1, 2))
+        self._winner = torch.where(events.round_decided, code, self._winner)
+        self.sample.after_turn(self.state, events)
+        st = self._round_stats
+        fought = s.alive & ~s.round_over[:, None]  # alive during this turn, before the decision
+        st["turns_fought"] = st["turns_fought"] + fought.to(torch.int64)
+        st["shots"] = st["shots"] + events.fired.to(torch.int64)
+        st["hits"] = st["hits"] + report.hits_enemy
+        st["teammate_hits"] = st["teammate_hits"] + report.hits_teammate
+        done = self.state.round_done[:, None]
+        truncated = torch.zeros_like(done)
+        if self.max_round_turns is not None:
+            truncated = ~done & (self.state.time[:, None] >= self.max_round_turns)
+        return self._output(report, done, truncated)
+
+    def _set_seed(self, seed: int | None) -> None:
+        """New battles from ``seed`` at the next reset (round 0, fresh random streams)."""
+        self.seed = 0 if seed is None else int(seed)
+        self.state = None

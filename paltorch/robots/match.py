@@ -1,0 +1,138 @@
+"""Robocode-like matches between scripted and PAL teams, outside TorchRL (``scripts/battle.py``).
+
+``play`` runs B battles of ``rounds`` rounds each, all battles advancing together one turn per
+step, and reports every round's decisive turn and winner plus per-team totals. ``"random"`` is a
+PAL team whose agents choose uniformly random actions from the battles' EXPLORATION streams.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch import Tensor
+
+from paltorch.arena import ArenaConfig, rng, start_round, step
+from paltorch.robots.lineup import Lineup
+from paltorch.robots.programs import NUM_ACTIONS, ROLES, PalPrograms
+from paltorch.robots.sample_team import SampleTeamPrograms
+from paltorch.robots.tactics import Tactics
+
+TEAMS = ("sample_team", "random")
+_PROGRAM = {"sample_team": "sample_team", "random": "pal"}
+WINNER_NAMES = ("draw", "a", "b")
+
+
+@dataclass
+class MatchResult:
+    """Every round of every battle, and per-team totals (index 0 = team a, 1 = team b)."""
+
+    rounds: list[dict]  # {"battle", "round", "decided_turn", "winner"} in (battle, round) order
+    rounds_won: list[int]
+    draws: int
+    survivors: list[int]  # living robots of the team at the decisive turns, summed over rounds
+    bullet_damage: list[float]  # damage its bullets dealt to enemies (capped at the victim's energy)
+    shots: list[int]
+    hits: list[int]  # its bullets that hit an enemy
+    turns: int  # battle-turns simulated
+
+
+def random_actions(seed: Tensor, battle_id: Tensor, counter: Tensor, n: int, dtype: torch.dtype) -> dict[str, Tensor]:
+    """``[B, N]`` uniformly random actions per role from the EXPLORATION streams."""
+    lanes = torch.arange(n * len(ROLES), device=seed.device).view(len(ROLES), n)
+    u = rng.uniform(seed, battle_id, rng.EXPLORATION, counter, lanes, dtype)  # [B, 3, N]
+    return {r: (u[:, i] * NUM_ACTIONS[r]).to(torch.int64).clamp(max=NUM_ACTIONS[r] - 1) for i, r in enumerate(ROLES)}
+
+
+def play(
+    team_a: str,
+    team_b: str,
+    rounds: int,
+    battles: int,
+    seed: int = 0,
+    arena: ArenaConfig | None = None,
+    tactics: Tactics | None = None,
+    robots_per_team: int = 5,
+) -> MatchResult:
+    """Plays ``battles`` battles of ``rounds`` rounds of team a (robots 0..R-1) against team b."""
+    for key, name in (("team_a", team_a), ("team_b", team_b)):
+        if name not in TEAMS:
+            raise ValueError(f"{key} must be one of {list(TEAMS)}, got {name!r}")
+    for key, value in (("rounds", rounds), ("battles", battles)):
+        if isinstance(value, bool) or int(value) != value or value < 1:
+            raise ValueError(f"{key} must be an integer >= 1, got {value!r}")
+    r, b = robots_per_team, battles
+    cfg = arena or ArenaConfig(num_battles=b, teams=[0] * r + [1] * r, seed=seed)
+    dev, dt = torch.device(cfg.device), cfg.torch_dtype
+    tactics = tactics or Tactics()
+    lineup = Lineup.build(([_PROGRAM[team_a]] * b, [_PROGRAM[team_b]] * b), r, dev)
+    state = lineup.new_state(cfg, seed, torch.arange(b, device=dev))
+    n = state.num_robots
+    pal, sample = PalPrograms(b, n, tactics, dt, dev), SampleTeamPrograms(b, n, dt, dev)
+    everyone = torch.ones(b, dtype=torch.bool, device=dev)
+    sample.start_round(everyone, state)
+    choose = {role: state.alive & ~lineup.scripted for role in ROLES}
+    team_of = (state.team > 0).to(torch.int64)  # [B, N] 0 = team a, 1 = team b
+    played = torch.zeros(b, dtype=torch.int64, device=dev)
+    winner = torch.zeros(b, dtype=torch.int64, device=dev)  # [B] 0 draw, 1 a, 2 b (at the decisive turn)
+    survivors = torch.zeros(b, 2, dtype=torch.int64, device=dev)
+    totals = {
+        k: torch.zeros(b, 2, dtype=dt if k == "damage" else torch.int64, device=dev)
+        for k in ("damage", "shots", "hits")
+    }
+    rows: list[tuple[Tensor, ...]] = []
+    turns = 0
+    while bool((played < rounds).any()):
+        playing = (played < rounds)[:, None]  # [B, 1]
+        actions = random_actions(state.seed, state.battle_id, state.total_turns, n, dt)
+        energy_before = state.energy
+        commands = lineup.merge(sample.commands(state), pal.commands(state, actions, choose))
+        state, events = step(state, commands, validate=False)
+        turns += b
+        report = pal.after_turn(state, lineup.pal_view(events))
+        sample.after_turn(state, events)
+        choose = {role: report.choose[role] & ~lineup.scripted for role in ROLES}
+        # team totals of the battles still playing
+        victim = events.bullet_victim  # [B, K]
+        hit = victim >= 0
+        owner_team = torch.gather(team_of, 1, events.bullet_owner)
+        enemy_hit = hit & (owner_team != torch.gather(team_of, 1, victim.clamp(min=0)))
+        dealt = torch.minimum(events.bullet_damage, torch.gather(energy_before, 1, victim.clamp(min=0)))
+        for k, per_slot in (("damage", torch.where(enemy_hit, dealt, 0.0)), ("hits", enemy_hit.to(torch.int64))):
+            totals[k] += torch.zeros_like(totals[k]).scatter_add_(1, owner_team, per_slot) * playing
+        totals["shots"] += (
+            torch.zeros_like(totals["shots"]).scatter_add_(1, team_of, events.fired.to(torch.int64)) * playing
+        )
+        decided = events.round_decided
+        team = events.winner_team
+        winner = torch.where(decided, torch.where(team < 0, 0, torch.where(team == 0, 1, 2)), winner)
+        alive_by_team = torch.zeros_like(survivors).scatter_add_(1, team_of, state.alive.to(torch.int64))
+        survivors += torch.where(decided[:, None] & playing, alive_by_team, 0)
+        over = state.round_done
+        if bool(over.any()):
+            rows.append(
+                (
+                    torch.nonzero(over & playing[:, 0]).squeeze(-1),
+                    played.clone(),
+                    state.decided_turn.clone(),
+                    winner.clone(),
+                )
+            )
+            played = played + over.to(torch.int64)
+            state = start_round(state, over)
+            pal.start_round(over)
+            sample.start_round(over, state)
+            choose = {role: torch.where(over[:, None], state.alive & ~lineup.scripted, choose[role]) for role in ROLES}
+    out = []
+    for idx, rnd, turn, win in rows:
+        for i in idx.tolist():
+            out.append(
+                {"battle": i, "round": int(rnd[i]), "decided_turn": int(turn[i]), "winner": WINNER_NAMES[int(win[i])]}
+            )
+    out.sort(key=lambda row: (row["battle"], row["round"]))
+    won = [sum(row["winner"] == w for row in out) for w in ("a", "b")]
+    return MatchResult(
+        rounds=out, rounds_won=won, draws=sum(row["winner"] == "draw" for row in out),
+        survivors=survivors.sum(0).tolist(), bullet_damage=totals["damage"].sum(0).tolist(),
+        shots=totals["shots"].sum(0).tolist(), hits=totals["hits"].sum(0).tolist(), turns=turns,
+    )  # fmt: skip
