@@ -3,7 +3,9 @@
     python scripts/bench.py                       # every part and size, 1 and 2 torch threads
     python scripts/bench.py --parts arena --sizes 600 --threads 1 --json
 
-Rows: ``part`` (arena: the engine alone with random commands for 10 robots), ``B`` battles,
+Rows: ``part`` (arena: the engine alone with random commands for 10 robots; env: a full
+``BattleEnv`` step against the static opponent with a random policy, actions drawn outside the
+timed region's env call but inside the loop), ``B`` battles,
 ``threads`` torch threads, ``device``. Each row is the median of ``--repeats`` timed runs of
 ``--turns`` turns after a warm-up; a battle-turn is one turn of one battle.
 """
@@ -23,8 +25,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from paltorch.arena import Arena, ArenaConfig, Commands  # noqa: E402
 
-PARTS = ("arena",)
-DEFAULT_SIZES = (1, 25, 600, 4096)
+PARTS = ("arena", "env")
+DEFAULT_SIZES_BY_PART = {"arena": (1, 25, 600, 4096), "env": (1, 25, 600)}
 _POOL = 32  # distinct random command sets, cycled (their generation is not timed)
 
 
@@ -73,10 +75,42 @@ def bench_arena(b: int, turns: int, repeats: int, device: str, dtype: str = "flo
     return rates
 
 
+def bench_env(b: int, turns: int, repeats: int, device: str, dtype: str = "float64") -> list[float]:
+    """Battle-turns/s of ``BattleEnv.step_and_maybe_reset`` with uniformly random actions."""
+    from paltorch.envs import BattleEnv
+    from paltorch.robots.programs import NUM_ACTIONS, ROLES
+
+    env = BattleEnv(num_battles=b, opponent="static", device=device, dtype=dtype, seed=1)
+    g = torch.Generator(device=device).manual_seed(0)
+    td = env.reset()
+
+    def run(k: int):
+        nonlocal td
+        for _ in range(k):
+            for role in ROLES:
+                td[role, "action"] = torch.randint(
+                    NUM_ACTIONS[role], td[role, "mask"].shape, generator=g, device=device
+                )
+            _, td = env.step_and_maybe_reset(td)
+        if device != "cpu":
+            torch.cuda.synchronize()
+
+    run(max(5, turns // 5))  # warm-up
+    rates = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        run(turns)
+        rates.append(b * turns / (time.perf_counter() - t0))
+    return rates
+
+
+BENCHES = {"arena": bench_arena, "env": bench_env}
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--parts", default=",".join(PARTS), help=f"comma list of {PARTS}")
-    p.add_argument("--sizes", default=",".join(map(str, DEFAULT_SIZES)), help="comma list of B")
+    p.add_argument("--sizes", default="", help="comma list of B (default per part: arena 1,25,600,4096; env 1,25,600)")
     p.add_argument("--threads", default="1,2", help="comma list of torch thread counts")
     p.add_argument("--device", default="cpu")
     p.add_argument("--dtype", default="float64", choices=("float64", "float32"))
@@ -89,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         if part not in PARTS:
             p.error(f"--parts: unknown part {part!r} (allowed: {', '.join(PARTS)})")
     try:
-        sizes = [int(s) for s in args.sizes.split(",") if s]
+        sizes = [int(s) for s in args.sizes.split(",") if s] or None
         threads = [int(s) for s in args.threads.split(",") if s]
     except ValueError:
         p.error("--sizes and --threads take comma lists of integers")
@@ -97,9 +131,9 @@ def main(argv: list[str] | None = None) -> int:
     for part in parts:
         for th in threads:
             torch.set_num_threads(th)
-            for b in sizes:
+            for b in sizes or DEFAULT_SIZES_BY_PART[part]:
                 turns = max(20, min(args.turns, 200_000 // b)) if b > 600 else args.turns
-                rates = bench_arena(b, turns, args.repeats, args.device, args.dtype)
+                rates = BENCHES[part](b, turns, args.repeats, args.device, args.dtype)
                 rows.append({
                     "part": part, "B": b, "threads": th, "device": args.device, "dtype": args.dtype,
                     "battle_turns_per_s": statistics.median(rates), "turns": turns, "repeats": args.repeats,

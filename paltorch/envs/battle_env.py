@@ -106,7 +106,8 @@ class BattleEnv(EnvBase):
         self.scripted = self.lineup.scripted  # [B, N] robots run by the sample team
         self.pal = PalPrograms(b, n, self.tactics, self.float_dtype, dev)
         self.sample = SampleTeamPrograms(b, n, self.float_dtype, dev)
-        self.state: ArenaState | None = None
+        self.state: ArenaState | None = None  # the arena after the last turn (read-only for users)
+        self.last_events = None  # TurnEvents of the last turn
         self._choose = {role: torch.zeros(b, n, dtype=torch.bool, device=dev) for role in ROLES}
         self._round_stats: dict[str, torch.Tensor] = {}
         self._winner = torch.zeros(b, dtype=torch.int64, device=dev)  # [B] 0 none/draw, 1 team 0, 2 team 1
@@ -221,6 +222,7 @@ class BattleEnv(EnvBase):
         actions = {role: self._flat(tensordict.get((role, "action"))) for role in ROLES}
         commands = self.lineup.merge(self.sample.commands(s), self.pal.commands(s, actions, self._choose))
         self.state, events = step(s, commands, validate=False)
+        self.last_events = events
         report = self.pal.after_turn(self.state, self.lineup.pal_view(events))
         team = events.winner_team  # decided: the surviving team's id (0 or R), -1 for a draw
         code = torch.where(team < 0, 0, torch.where(team == 0, 1, 2))

@@ -16,8 +16,8 @@ queued event is dispatched at once, in the same turn; blocking calls are ``do ex
 - of several HitByBulletEvents of the leader in one turn only the last is handled;
 - the order of one turn's scans (Robocode: ``getRobotsAtRandom``) is drawn from the battle's
   PROGRAM stream;
-- a droid queues at most ``QUEUE`` positions (Robocode: unbounded, but old ones are dropped, so
-  the bound is never reached on a 5 vs 5 field);
+- a droid queues at most ``QUEUE`` positions (Robocode: unbounded, but only two turns' worth
+  survive, at most one or two scans per enemy and turn, so 5 vs 5 stays far below the bound);
 - the colour messages of ``run()`` are not sent (they change nothing but colours).
 
 All tensors are ``[B, N]`` (or ``[B, N, ...]``); the env uses the commands of the robots it runs
@@ -43,7 +43,7 @@ LEG = 100.0  # ahead(100) / back(100), px
 DROID_FIRE_POWER = 3.0  # fire(3) in MyFirstDroid.onMessageReceived
 MAX_ROBOTS = 31  # the message holds two bits per robot id (scans of the last two turns) in an int64
 OLDER_BITS = 31  # bit offset of the scans of time t - 1 in a message sent at t
-QUEUE = 16  # positions a droid can hold (see the module docstring)
+QUEUE = 8  # positions a droid can hold (see the module docstring)
 _SCAN_ORDER_LANES = 1 << 20  # first PROGRAM-stream lane of the scan order (the PAL programs use lower ones)
 
 # leader phases of run()'s loop
@@ -122,8 +122,10 @@ class SampleTeamPrograms:
     # ------------------------------------------------------------------ MyFirstDroid
     def _droids(self, s: ArenaState, events: TurnEvents, droid: Tensor, now: Tensor, c: Commands) -> None:
         b, n, dev = self.b, self.n, self.device
-        # MessageEvents received now (time = now), in the senders' broadcast order
+        # MessageEvents received now (time = now), in the broadcast order; only a team's leader sends,
+        # and a robot's team id is its leader's index
         box = inbox(events.message, s.team, s.alive)  # [B, N(recipient), N(sender)]
+        code = torch.gather(box, -1, s.team[..., None])  # [B, N, 1] from the own leader
         ids = torch.arange(n, device=dev)
         bits = torch.stack(
             [
@@ -131,15 +133,17 @@ class SampleTeamPrograms:
                 torch.bitwise_left_shift(torch.ones_like(ids), ids),
             ]
         )  # [2, N]
-        got = (box[..., None, None] >= 0) & ((box[..., None, None] & bits) != 0) & droid[..., None, None, None]
-        got = got.reshape(b, n, n * 2 * n)  # [B, N, sender * slot * enemy]
-        sender_rank = torch.arange(n * 2, device=dev).repeat_interleave(n).to(self.dtype)  # sender, then slot
-        order = sender_rank + self.sent_order.reshape(b, 1, n * 2 * n)  # within a slot: the scan order
-        order = torch.where(got, order, torch.inf)
+        got = (code[..., None] >= 0) & ((code[..., None] & bits) != 0) & droid[..., None, None]  # [B, N, 2, N]
+        got = got.reshape(b, n, 2 * n)  # slot (older first), then enemy
+        leader = s.team[..., None].expand(b, n, 2 * n)  # [B, N, 2N]
+        sent_x = torch.gather(self.sent_x.reshape(b, n, 2 * n), 1, leader)  # the leader's payload per recipient
+        sent_y = torch.gather(self.sent_y.reshape(b, n, 2 * n), 1, leader)
+        sent_order = torch.gather(self.sent_order.reshape(b, n, 2 * n), 1, leader)
+        slot_rank = torch.arange(2, device=dev).repeat_interleave(n).to(self.dtype)  # [2N]
+        order = torch.where(got, slot_rank + sent_order, torch.inf)  # within a slot: the scan order
         rank = torch.argsort(order, dim=-1, stable=True)[..., :QUEUE]  # [B, N, Q] new messages in order
         new_valid = torch.gather(got, -1, rank)
-        new_x = torch.gather(self.sent_x.reshape(b, 1, -1).expand(b, n, -1), -1, rank)
-        new_y = torch.gather(self.sent_y.reshape(b, 1, -1).expand(b, n, -1), -1, rank)
+        new_x, new_y = torch.gather(sent_x, -1, rank), torch.gather(sent_y, -1, rank)
         qx = torch.cat([self.queue_x, new_x], -1)  # [B, N, 2Q], oldest first
         qy = torch.cat([self.queue_y, new_y], -1)
         qt = torch.cat([self.queue_time, now[..., None].expand(b, n, QUEUE)], -1)
