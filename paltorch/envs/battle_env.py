@@ -12,7 +12,9 @@ second PAL team), chosen per battle so that one batch can mix both. Each role is
 - ``reward`` ``[B, T, R, 1]``: the Eq. 2 base reward of an action that completed in this step,
   0 otherwise;
 - ``completed`` / ``terminal``: the action ended at this step / because the robot died or the
-  round was decided (no bootstrap).
+  round was decided (no bootstrap);
+- ``running_action``: the action in force during this step (the one that completed, where
+  ``completed``), whatever the policy wrote for busy agents.
 
 ``robots`` ``[B, T, R]`` holds per-robot round figures for metrics (energy, alive, start energy,
 turns fought, shots, hits). Root ``done`` / ``terminated`` ``[B, 1]`` mark the end of a round
@@ -122,7 +124,9 @@ class BattleEnv(EnvBase):
         for role in ROLES:
             obs[role] = Composite(
                 observation=Categorical(NUM_STATES, shape=shape, dtype=torch.int64, device=dev),
-                mask=boolean(), completed=boolean(), terminal=boolean(), shape=shape, device=dev,
+                mask=boolean(), completed=boolean(), terminal=boolean(),
+                running_action=Categorical(NUM_ACTIONS[role], shape=shape, dtype=torch.int64, device=dev),
+                shape=shape, device=dev,
             )  # fmt: skip
             act[role] = Composite(
                 action=Categorical(NUM_ACTIONS[role], shape=shape, dtype=torch.int64, device=dev),
@@ -188,6 +192,7 @@ class BattleEnv(EnvBase):
                 "mask": self._grouped(self._choose[role]),
                 "completed": false if report is None else self._grouped(report.completed[role] & pal_agent),
                 "terminal": false if report is None else self._grouped(report.terminal[role] & pal_agent),
+                "running_action": self._grouped(self.pal.action[role]),
             }
             if report is not None:
                 group["reward"] = self._grouped(torch.where(pal_agent, report.reward[role], 0.0))[..., None]

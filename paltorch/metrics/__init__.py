@@ -1,0 +1,1 @@
+"""Metrics of PAL runs: the energy derivative (DESIGN §3.7)."""

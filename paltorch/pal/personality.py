@@ -1,0 +1,86 @@
+"""MBTI personalities and the activation tallies of Tables 3-5 (paper/pal2014.yaml), as tensors.
+
+A personality is the preference vector ``A = (A_S, A_N, A_T, A_F)`` with entries in {0, 1}; an
+action's tally counts its S, N, T, F activations. Eq. 3 scales a base reward by
+``1 + A . tally[action]``. Personalities are held per battle, team and role (``[B, T]`` per role),
+so that one batch can hold different cases.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import torch
+from torch import Tensor
+
+ROLES = ("commander", "driver", "gunner")
+FUNCTIONS = ("S", "N", "T", "F")  # order of the tally columns (paper Tables 3-5)
+
+# Tables 3-5: per role, the tally [S, N, T, F] of each action, in action order.
+TALLIES: dict[str, tuple[tuple[int, int, int, int], ...]] = {
+    "commander": (  # Table 3
+        (0, 1, 0, 1),  # target enemy attacking teammate (People)
+        (1, 0, 1, 0),  # target closest enemy (Things)
+        (1, 0, 1, 0),  # target last enemy to shoot me (Things)
+        (0, 1, 0, 1),  # target teammate's target (People)
+    ),
+    "driver": (  # Table 5
+        (1, 0, 0, 1),  # do not move (Concrete)
+        (1, 1, 2, 0),  # advance (Things, Abstract)
+        (1, 1, 2, 0),  # retreat (Things, Abstract)
+        (0, 2, 1, 1),  # spread out (People, Abstract)
+        (1, 0, 0, 1),  # random (Concrete)
+    ),
+    "gunner": (  # Table 4
+        (1, 0, 0, 1),  # do not fire (Concrete)
+        (1, 0, 0, 1),  # fire at target (Concrete)
+        (0, 1, 1, 0),  # fire at enemy group (Abstract)
+        (0, 1, 1, 0),  # lead target (Abstract)
+    ),
+}
+
+# paper/pal2014.yaml `personalities`: A as (A_S, A_N, A_T, A_F)
+PERSONALITIES: dict[str, tuple[int, int, int, int]] = {
+    "none": (0, 0, 0, 0),
+    "TS": (1, 0, 1, 0),
+    "TN": (0, 1, 1, 0),
+    "FS": (1, 0, 0, 1),
+    "FN": (0, 1, 0, 1),
+}
+
+
+def check_personality(key: str, name: str) -> None:
+    """``ValueError`` naming ``key`` unless ``name`` is a known personality."""
+    if name not in PERSONALITIES:
+        raise ValueError(f"{key} must be one of {list(PERSONALITIES)}, got {name!r}")
+
+
+def tally(role: str, dtype: torch.dtype = torch.float64, device=None) -> Tensor:
+    """``[A, 4]`` tally of each action of ``role``."""
+    return torch.tensor(TALLIES[role], dtype=dtype, device=device)
+
+
+def preference(name: str, dtype: torch.dtype = torch.float64, device=None) -> Tensor:
+    """``[4]`` preference vector A of a personality."""
+    return torch.tensor(PERSONALITIES[name], dtype=dtype, device=device)
+
+
+def reward_factors(
+    personalities: Mapping[str, Sequence[Sequence[str]]], dtype: torch.dtype = torch.float64, device=None
+) -> dict[str, Tensor]:
+    """Eq. 3 factors ``1 + A . tally[a]`` per role: ``[B, T, A]`` from per-battle, per-team names.
+
+    Args:
+        personalities: role -> ``B`` rows of ``T`` personality names (e.g. ``[["FN", "none"], ...]``).
+    """
+    out = {}
+    for role in ROLES:
+        rows = personalities[role]
+        for b, row in enumerate(rows):
+            for t, name in enumerate(row):
+                check_personality(f"{role}[{b}][{t}]", name)
+        a = torch.tensor(
+            [[PERSONALITIES[name] for name in row] for row in rows], dtype=dtype, device=device
+        )  # [B, T, 4]
+        out[role] = 1.0 + a @ tally(role, dtype, device).T  # [B, T, A]
+    return out

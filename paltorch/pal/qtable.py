@@ -1,0 +1,174 @@
+"""Tabular Q-learning (Eq. 1) as TorchRL modules: the tables, an epsilon-greedy policy, and the
+in-place update of the training loop.
+
+One table ``Q [S, A]`` per agent, i.e. ``[B, T, R, S, A]`` per role, zero-initialised. An agent
+updates once per completed action: ``Q(s, a) += alpha * (r_adj + gamma * max_a' Q(s', a') - Q(s, a))``
+with no bootstrap on terminal transitions (DESIGN §3.6), where ``s`` is the state in which the
+action was chosen and ``s'`` the state at its completion.
+"""
+
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDict, TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+from torch import Tensor, nn
+
+from paltorch.arena import rng
+from paltorch.pal.personality import ROLES, TALLIES
+from paltorch.robots.perception import NUM_STATES
+
+NUM_ACTIONS = {role: len(TALLIES[role]) for role in ROLES}
+_MAX_ACTIONS = max(NUM_ACTIONS.values())
+_LANES = 2 + _MAX_ACTIONS  # per agent and call: explore coin, random action, one tie-break key per action
+
+
+class QTables(nn.Module):
+    """The Q-tables of every agent: ``tables[role]`` is ``[B, T, R, S, A]`` (parameters, so that
+    ``TabularQLoss`` can differentiate them; the training loop updates them in place)."""
+
+    def __init__(self, num_battles: int, teams: int = 2, robots_per_team: int = 5, dtype=torch.float64, device=None):
+        super().__init__()
+        shape = (num_battles, teams, robots_per_team, NUM_STATES)
+        self.tables = nn.ParameterDict(
+            {r: nn.Parameter(torch.zeros(*shape, NUM_ACTIONS[r], dtype=dtype, device=device)) for r in ROLES}
+        )
+
+    def values(self, role: str, state: Tensor) -> Tensor:
+        """``state [B, ..., T, R] -> [B, ..., T, R, A]`` action values in each agent's own table."""
+        q = self.tables[role]  # [B, T, R, S, A]
+        b, t, r, s, a = q.shape
+        extra = state.dim() - 3
+        q = q.view(b, *([1] * extra), t, r, s, a).expand(*state.shape, s, a)
+        index = state[..., None, None].expand(*state.shape, 1, a)
+        return torch.gather(q, -2, index).squeeze(-2)
+
+
+def greedy_random_ties(q: Tensor, keys: Tensor) -> Tensor:
+    """``argmax`` over the last dim with ties broken by ``keys`` (uniforms of the same shape)."""
+    best = q == q.amax(-1, keepdim=True)
+    return torch.where(best, keys, -1.0).argmax(-1)
+
+
+class EpsilonGreedyPolicy(TensorDictModuleBase):
+    """Fused epsilon-greedy policy of the three roles over ``QTables``.
+
+    Where ``(role, "mask")`` is True it picks a random action with probability ``epsilon`` and
+    else the greedy one (argmax ties broken uniformly at random); elsewhere it writes the held
+    ``(role, "running_action")`` (or leaves the input action), since the env ignores those anyway.
+    All random numbers come from the battles' EXPLORATION streams, keyed by a per-battle call
+    counter, so a battle's choices do not depend on the rest of the batch.
+
+    Args:
+        tables: the agents' Q-tables.
+        epsilon: exploration rate in [0, 1].
+        seed: stream seed. battle_ids: ``[B]`` battle ids (default ``0..B-1``).
+    """
+
+    def __init__(self, tables: QTables, epsilon: float = 0.1, seed: int = 0, battle_ids: Tensor | None = None):
+        super().__init__()
+        if not 0.0 <= float(epsilon) <= 1.0:
+            raise ValueError(f"learner.epsilon must be in [0, 1], got {epsilon!r}")
+        self.tables = tables
+        self.in_keys = [(r, k) for r in ROLES for k in ("observation", "mask")]
+        self.out_keys = [(r, "action") for r in ROLES]
+        b = next(iter(tables.tables.values())).shape[0]
+        device = next(iter(tables.tables.values())).device
+        self.register_buffer("epsilon", torch.tensor(float(epsilon), dtype=torch.float64))
+        self.register_buffer("seed", torch.full((b,), int(seed), dtype=torch.int64, device=device))
+        ids = torch.arange(b, device=device) if battle_ids is None else torch.as_tensor(battle_ids).to(device)
+        self.register_buffer("battle_ids", ids)
+        self.register_buffer("calls", torch.zeros(b, dtype=torch.int64, device=device))  # [B] counter
+
+    @torch.no_grad()
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        for i, role in enumerate(ROLES):
+            state = tensordict.get((role, "observation"))  # [B, T, R]
+            mask = tensordict.get((role, "mask"))
+            q = self.tables.values(role, state)  # [B, T, R, A]
+            n = q.shape[-1]
+            t, r = state.shape[-2:]
+            lanes = (i * t * r + torch.arange(t * r, device=state.device).view(t, r))[..., None] * _LANES
+            lanes = lanes + torch.arange(2 + n, device=state.device)  # [T, R, 2 + A]
+            u = rng.uniform(self.seed, self.battle_ids, rng.EXPLORATION, self.calls, lanes, q.dtype)  # [B, T, R, 2+A]
+            greedy = greedy_random_ties(q, u[..., 2:])
+            random = (u[..., 1] * n).to(torch.int64).clamp(max=n - 1)
+            action = torch.where(u[..., 0] < self.epsilon.to(q.dtype), random, greedy)
+            held = tensordict.get((role, "running_action"), None)
+            if held is None:
+                held = tensordict.get((role, "action"), action)
+            tensordict.set((role, "action"), torch.where(mask, action, held))
+        self.calls += 1
+        return tensordict
+
+
+class TabularQLearner(nn.Module):
+    """The fast in-place Eq. 1 update used in training, plus the transitions it learns from.
+
+    Call ``update(step_td)`` on each output of ``env.step`` (root = time t, ``"next"`` = t + 1): it
+    remembers the (state, action) of every agent that chose at t, then updates every agent whose
+    action completed at t + 1, exactly once.
+    """
+
+    def __init__(self, tables: QTables, alpha: float = 0.1, gamma: float = 0.9):
+        super().__init__()
+        for key, value in (("learner.alpha", alpha), ("learner.gamma", gamma)):
+            if not 0.0 <= float(value) <= 1.0:
+                raise ValueError(f"{key} must be in [0, 1], got {value!r}")
+        self.tables, self.alpha, self.gamma = tables, float(alpha), float(gamma)
+        for role in ROLES:
+            shape = tables.tables[role].shape[:3]
+            dev = tables.tables[role].device
+            self.register_buffer(f"start_state_{role}", torch.zeros(shape, dtype=torch.int64, device=dev))  # [B, T, R]
+            self.register_buffer(f"start_action_{role}", torch.zeros(shape, dtype=torch.int64, device=dev))
+
+    def remember_choices(self, tensordict: TensorDictBase) -> None:
+        """Stores (s, a) where ``(role, "mask")`` is True in ``tensordict`` (the data at time t)."""
+        for role in ROLES:
+            mask = tensordict.get((role, "mask"))
+            for name, key in (("start_state", "observation"), ("start_action", "action")):
+                buf = getattr(self, f"{name}_{role}")
+                buf.copy_(torch.where(mask, tensordict.get((role, key)), buf))
+
+    def transitions(self, step_td: TensorDictBase) -> TensorDict:
+        """The completed transitions of one step as a TensorDict (what ``TabularQLoss`` reads):
+        ``(role, "state")``, ``(role, "action")`` and ``("next", role, ...)`` reward, observation,
+        terminal, completed."""
+        b = step_td.batch_size
+        out = {}
+        nxt = {}
+        for role in ROLES:
+            g = step_td.get(("next", role))
+            shape = g.batch_size
+            out[role] = TensorDict(
+                {
+                    "state": getattr(self, f"start_state_{role}").clone(),
+                    "action": getattr(self, f"start_action_{role}").clone(),
+                },
+                batch_size=shape,
+            )
+            nxt[role] = g.select("reward", "observation", "terminal", "completed")
+        return TensorDict({**out, "next": TensorDict(nxt, batch_size=b)}, batch_size=b)
+
+    @torch.no_grad()
+    def update(self, step_td: TensorDictBase) -> None:
+        """Remembers the choices at t, then applies Eq. 1 in place for the actions completed at t + 1."""
+        self.remember_choices(step_td)
+        for role in ROLES:
+            g = step_td.get(("next", role))
+            self.apply(role, getattr(self, f"start_state_{role}"), getattr(self, f"start_action_{role}"),
+                       g.get("reward")[..., 0], g.get("observation"), g.get("terminal"), g.get("completed"))  # fmt: skip
+
+    @torch.no_grad()
+    def apply(self, role: str, s: Tensor, a: Tensor, r: Tensor, s_next: Tensor, terminal: Tensor, done: Tensor) -> None:
+        """``Q[s, a] += alpha (r + gamma max Q[s'] (1 - terminal) - Q[s, a])`` where ``done``; all ``[B, T, R]``."""
+        q = self.tables.tables[role]  # [B, T, R, S, A]
+        n_s, n_a = q.shape[-2:]
+        flat = q.view(-1)
+        agent = torch.arange(s.numel(), device=s.device).view(s.shape)
+        index = (agent * n_s + s) * n_a + a  # [B, T, R] entry of each agent's (s, a)
+        q_sa = flat[index]
+        bootstrap = self.tables.values(role, s_next).amax(-1)
+        target = r.to(q.dtype) + self.gamma * torch.where(terminal, 0.0, bootstrap)
+        new = q_sa + self.alpha * (target - q_sa)
+        flat[index.reshape(-1)] = torch.where(done, new, q_sa).reshape(-1)

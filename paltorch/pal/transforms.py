@@ -1,0 +1,78 @@
+"""``PersonalityReward``: the Eq. 3 MBTI reward adjustment as a TorchRL ``Transform``.
+
+``r_adj = r_base * (1 + A . tally[action])`` for the action that completed (the env's
+``running_action``, else the step's ``action``), per role, with the
+personality ``A`` of the agent's battle and team (DESIGN §3.5). The base reward is kept as
+``(role, "reward_base")`` for logging; ``(role, "reward")`` becomes the adjusted one. A personality
+of ``none`` is the identity (its factor is exactly 1).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import torch
+from tensordict import TensorDictBase
+from torch import Tensor
+from torchrl.envs import Transform
+
+from paltorch.pal.personality import ROLES, reward_factors
+
+
+class PersonalityReward(Transform):
+    """Scales each role's reward by its agent's Eq. 3 factor.
+
+    Args:
+        personalities: role -> ``B`` rows of ``T`` personality names (battle, team); see
+            ``paltorch.pal.personality.reward_factors``.
+        dtype: dtype of the factors (the env's reward dtype).
+    """
+
+    def __init__(
+        self, personalities: Mapping[str, Sequence[Sequence[str]]], dtype: torch.dtype = torch.float64
+    ) -> None:
+        super().__init__(in_keys=[(r, "reward") for r in ROLES], out_keys=[(r, "reward") for r in ROLES])
+        for role, factor in reward_factors(personalities, dtype).items():
+            self.register_buffer(f"factor_{role}", factor)  # [B, T, A]
+
+    def factor(self, role: str, action: Tensor) -> Tensor:
+        """``action [B, ..., T, R] -> [B, ..., T, R]`` Eq. 3 factor of each agent's action."""
+        f = getattr(self, f"factor_{role}")  # [B, T, A]
+        b, t, a = f.shape
+        extra = action.dim() - 3  # time dims of offline data
+        f = f.view(b, *([1] * extra), t, 1, a).expand(*action.shape, a)
+        return torch.gather(f, -1, action[..., None].clamp(min=0)).squeeze(-1)
+
+    def _adjust(self, action_td: TensorDictBase, reward_td: TensorDictBase) -> TensorDictBase:
+        for role in ROLES:
+            base = reward_td.get((role, "reward_base"), None)
+            if base is None:
+                base = reward_td.get((role, "reward"))
+                reward_td.set((role, "reward_base"), base)
+            action = reward_td.get((role, "running_action"), None)  # the action that completed
+            if action is None:
+                action = action_td.get((role, "action"))
+            factor = self.factor(role, action)
+            reward_td.set((role, "reward"), base * factor[..., None].to(base.dtype))
+        return reward_td
+
+    def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
+        """In ``TransformedEnv``: the action is in ``tensordict`` (t), the reward in ``next_tensordict``."""
+        return self._adjust(tensordict, next_tensordict)
+
+    def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
+        return next_tensordict  # the action is not visible here (torchrl-facts §4); see _step
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        return tensordict_reset
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """Offline data (a stored rollout): adjusts ``("next", role, "reward")`` from the base reward,
+        so applying it twice gives the same result."""
+        self._adjust(tensordict, tensordict.get("next"))
+        return tensordict
+
+    def transform_reward_spec(self, reward_spec):
+        for role in ROLES:
+            reward_spec[role, "reward_base"] = reward_spec[role, "reward"].clone()
+        return reward_spec
