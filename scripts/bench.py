@@ -5,7 +5,8 @@
 
 Rows: ``part`` (arena: the engine alone with random commands for 10 robots; env: a full
 ``BattleEnv`` step against the static opponent with a random policy, actions drawn outside the
-timed region's env call but inside the loop), ``B`` battles,
+timed region's env call but inside the loop; train: the full PAL training step, env +
+``PersonalityReward`` + epsilon-greedy policy + in-place Q update + the round metric), ``B`` battles,
 ``threads`` torch threads, ``device``. Each row is the median of ``--repeats`` timed runs of
 ``--turns`` turns after a warm-up; a battle-turn is one turn of one battle.
 """
@@ -25,8 +26,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from paltorch.arena import Arena, ArenaConfig, Commands  # noqa: E402
 
-PARTS = ("arena", "env")
-DEFAULT_SIZES_BY_PART = {"arena": (1, 25, 600, 4096), "env": (1, 25, 600)}
+PARTS = ("arena", "env", "train")
+DEFAULT_SIZES_BY_PART = {"arena": (1, 25, 600, 4096), "env": (1, 25, 600), "train": (1, 25, 600)}
 _POOL = 32  # distinct random command sets, cycled (their generation is not timed)
 
 
@@ -104,13 +105,43 @@ def bench_env(b: int, turns: int, repeats: int, device: str, dtype: str = "float
     return rates
 
 
-BENCHES = {"arena": bench_arena, "env": bench_env}
+def bench_train(b: int, turns: int, repeats: int, device: str, dtype: str = "float64") -> list[float]:
+    """Battle-turns/s of the full training step: env + PersonalityReward + policy + in-place update +
+    the round metric (team ED of finished rounds), as in ``paltorch.training.learn``."""
+    from paltorch.metrics.energy_derivative import team_ed
+    from paltorch.training import build
+
+    env, policy, learner = build(b, "static", personality={"commander": "FN"}, seed=1, device=device, dtype=dtype)
+    td = env.reset()
+    ed_sum = torch.zeros(b, 2, dtype=env.base_env.float_dtype, device=device)
+
+    def run(k: int):
+        nonlocal td, ed_sum
+        for _ in range(k):
+            policy(td)
+            out, td = env.step_and_maybe_reset(td)
+            learner.update(out)
+            nxt = out.get("next")
+            ed_sum = ed_sum + torch.where(nxt.get("done"), team_ed(nxt.get("robots")), 0.0)
+        if device != "cpu":
+            torch.cuda.synchronize()
+
+    run(max(5, turns // 5))  # warm-up
+    rates = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        run(turns)
+        rates.append(b * turns / (time.perf_counter() - t0))
+    return rates
+
+
+BENCHES = {"arena": bench_arena, "env": bench_env, "train": bench_train}
 
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--parts", default=",".join(PARTS), help=f"comma list of {PARTS}")
-    p.add_argument("--sizes", default="", help="comma list of B (default per part: arena 1,25,600,4096; env 1,25,600)")
+    p.add_argument("--sizes", default="", help="comma list of B (default per part: arena 1,25,600,4096; env and train 1,25,600)")
     p.add_argument("--threads", default="1,2", help="comma list of torch thread counts")
     p.add_argument("--device", default="cpu")
     p.add_argument("--dtype", default="float64", choices=("float64", "float32"))

@@ -24,6 +24,16 @@ def test_bench_json_rows():
     assert all(r["battle_turns_per_s"] > 0 for r in rows)
 
 
+def test_bench_env_and_train_parts_run():
+    out = subprocess.run(
+        [sys.executable, "scripts/bench.py", "--parts", "env,train", "--sizes", "2", "--threads", "1",
+         "--turns", "5", "--repeats", "1", "--json"],
+        cwd=ROOT, capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    rows = json.loads(out.stdout)["rows"]
+    assert [r["part"] for r in rows] == ["env", "train"] and all(r["battle_turns_per_s"] > 0 for r in rows)
+
+
 def test_bench_rejects_unknown_part():
     out = subprocess.run(
         [sys.executable, "scripts/bench.py", "--parts", "warp"], cwd=ROOT, capture_output=True, text=True
