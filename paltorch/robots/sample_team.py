@@ -14,8 +14,10 @@ queued event is dispatched at once, in the same turn; blocking calls are ``do ex
 - a position message is an int64 bit set of the enemies scanned (the arena's message slot); the
   positions ride in the team's own buffer, computed by the leader as the Java code does;
 - of several HitByBulletEvents of the leader in one turn only the last is handled;
-- the order of one turn's scans (Robocode: ``getRobotsAtRandom``) is drawn from the battle's
-  PROGRAM stream;
+- one turn's scans are dispatched closest first (``ScannedRobotEvent.compareTo``); where Java's
+  ``(int)`` of the distance difference calls two scans equal, their order (Robocode: the random
+  scan order of ``getRobotsAtRandom``) is drawn from the battle's PROGRAM stream, approximately:
+  the key is the distance plus a uniform number in [0, 1);
 - a droid queues at most ``QUEUE`` positions (Robocode: unbounded, but only two turns' worth
   survive, at most one or two scans per enemy and turn, so 5 vs 5 stays far below the bound);
 - the colour messages of ``run()`` are not sent (they change nothing but colours).
@@ -44,6 +46,7 @@ DROID_FIRE_POWER = 3.0  # fire(3) in MyFirstDroid.onMessageReceived
 MAX_ROBOTS = 31  # the message holds two bits per robot id (scans of the last two turns) in an int64
 OLDER_BITS = 31  # bit offset of the scans of time t - 1 in a message sent at t
 QUEUE = 8  # positions a droid can hold (see the module docstring)
+_ORDER_SCALE = 1e5  # > any scan distance + 1 (RADAR_SCAN_RADIUS + 1), so a slot's keys stay in [0, 1)
 _SCAN_ORDER_LANES = 1 << 20  # first PROGRAM-stream lane of the scan order (the PAL programs use lower ones)
 
 # leader phases of run()'s loop
@@ -189,8 +192,12 @@ class SampleTeamPrograms:
         angle = s.heading[..., None] + events.scan_bearing  # getHeading() + e.getBearing()
         ex = s.x[..., None] + events.scan_distance * torch.sin(angle)
         ey = s.y[..., None] + events.scan_distance * torch.cos(angle)
+        # the dispatch order of one turn's scans: ScannedRobotEvent.compareTo puts the closer robot
+        # first ((int) of the distance difference, so robots within 1 px keep Robocode's random scan
+        # order, drawn here from the PROGRAM stream); the key stays below 1 within a slot
         lanes = _SCAN_ORDER_LANES + torch.arange(n * n, device=dev).view(n, n)
-        scan_order = rng.uniform(s.seed, s.battle_id, rng.PROGRAM, s.total_turns, lanes, self.dtype)  # [B, N, N]
+        ties = rng.uniform(s.seed, s.battle_id, rng.PROGRAM, s.total_turns, lanes, self.dtype)  # [B, N, N]
+        scan_order = (events.scan_distance + ties) / _ORDER_SCALE
         self.scan_valid = torch.stack([self.scan_valid[:, :, 1], seen], 2)
         self.scan_x = torch.stack([self.scan_x[:, :, 1], ex], 2)
         self.scan_y = torch.stack([self.scan_y[:, :, 1], ey], 2)
