@@ -4,7 +4,9 @@
 
 Keys (``key=value``): ``team_a``, ``team_b`` (``sample_team``: the MyFirstTeam port; ``random``: PAL
 robots choosing uniformly random actions), ``rounds`` per battle, ``battles`` (run together as one
-batch), ``seed``, ``out`` (JSON file: every round's decisive turn and winner), ``threads``.
+batch), ``seed``, ``out`` (JSON file: every round's decisive turn and winner), ``threads``,
+``robocode_names`` (``true``: the sample team's leaders know their teammates by Robocode 1.9.3.9's
+robot names, as in real Robocode, see ``paltorch/robots/names.py``; ``false``: by the true teams).
 Prints a results table like Robocode's. Exit status 2 on bad input.
 """
 
@@ -50,6 +52,10 @@ def parse(argv: list[str]) -> dict[str, str | int]:
     for key in ("team_a", "team_b"):
         if values[key] not in TEAMS:
             raise ValueError(f"{key} must be one of {list(TEAMS)}, got {values[key]!r}")
+    flag = str(values["robocode_names"]).lower()
+    if flag not in ("true", "false"):
+        raise ValueError(f"robocode_names must be true or false, got {values['robocode_names']!r}")
+    values["robocode_names"] = flag == "true"
     if values["threads"] < 1:
         raise ValueError(f"threads must be >= 1, got {values['threads']}")
     return values
@@ -93,13 +99,17 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     torch.set_num_threads(args["threads"])
     t0 = time.perf_counter()
-    result = play(args["team_a"], args["team_b"], rounds=args["rounds"], battles=args["battles"], seed=args["seed"])
+    result = play(
+        args["team_a"], args["team_b"], rounds=args["rounds"], battles=args["battles"], seed=args["seed"],
+        robocode_names=args["robocode_names"],
+    )  # fmt: skip
     wall = time.perf_counter() - t0
     print(table(result, (args["team_a"], args["team_b"])))
     print(f"{result.turns:,} battle-turns in {wall:.1f} s ({result.turns / wall:,.0f} battle-turns/s)")
     if args["out"]:
         doc = {
             "engine": "paltorch", "team_a": args["team_a"], "team_b": args["team_b"], "seed": args["seed"],
+            "robocode_names": args["robocode_names"],
             "summary": summary(result), "rounds": result.rounds,
         }  # fmt: skip
         Path(args["out"]).write_text(json.dumps(doc, indent=1))

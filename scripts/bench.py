@@ -141,7 +141,9 @@ BENCHES = {"arena": bench_arena, "env": bench_env, "train": bench_train}
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--parts", default=",".join(PARTS), help=f"comma list of {PARTS}")
-    p.add_argument("--sizes", default="", help="comma list of B (default per part: arena 1,25,600,4096; env and train 1,25,600)")
+    p.add_argument(
+        "--sizes", default="", help="comma list of B (default per part: arena 1,25,600,4096; env and train 1,25,600)"
+    )
     p.add_argument("--threads", default="1,2", help="comma list of torch thread counts")
     p.add_argument("--device", default="cpu")
     p.add_argument("--dtype", default="float64", choices=("float64", "float32"))

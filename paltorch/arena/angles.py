@@ -9,7 +9,15 @@ from __future__ import annotations
 import torch
 from torch import Tensor
 
-from paltorch.arena.constants import HALF_PI, NEAR_DELTA, PI, THREE_HALF_PI, TWO_PI
+from paltorch.arena.constants import (
+    DEGREES_TO_RADIANS,
+    HALF_PI,
+    NEAR_DELTA,
+    PI,
+    RADIANS_TO_DEGREES,
+    THREE_HALF_PI,
+    TWO_PI,
+)
 
 
 def is_near(a: Tensor, b: float | Tensor) -> Tensor:
@@ -32,6 +40,24 @@ def normal_relative_angle(angle: Tensor) -> Tensor:
     pos = torch.where(r < PI, r, r - TWO_PI)
     neg = torch.where(r >= -PI, r, r + TWO_PI)
     return torch.where(r >= 0, pos, neg)
+
+
+def normal_relative_angle_degrees(angle: Tensor) -> Tensor:
+    """``Utils.normalRelativeAngleDegrees``: the angle in ``[-180, 180)`` degrees."""
+    r = torch.fmod(angle, 360.0)
+    pos = torch.where(r < 180.0, r, r - 360.0)
+    neg = torch.where(r >= -180.0, r, r + 360.0)
+    return torch.where(r >= 0, pos, neg)
+
+
+def to_degrees(angle: Tensor) -> Tensor:
+    """``Math.toDegrees`` (Java 9+: one multiplication)."""
+    return angle * RADIANS_TO_DEGREES
+
+
+def to_radians(angle: Tensor) -> Tensor:
+    """``Math.toRadians`` (Java 9+: one multiplication)."""
+    return angle * DEGREES_TO_RADIANS
 
 
 def normal_near_absolute_angle(angle: Tensor) -> Tensor:

@@ -14,6 +14,7 @@ TWO_PI = 2.0 * math.pi
 HALF_PI = math.pi / 2.0  # Utils.PI_OVER_TWO
 THREE_HALF_PI = 3.0 * math.pi / 2.0  # Utils.THREE_PI_OVER_TWO
 DEGREES_TO_RADIANS = 0.017453292519943295  # Math.toRadians factor on Java 9+ (== math.radians)
+RADIANS_TO_DEGREES = 57.29577951308232  # Math.toDegrees factor on Java 9+ (== math.degrees)
 NEAR_DELTA = 0.00001  # Utils.NEAR_DELTA: isNear(a, b) = |a - b| < 1e-5 (spec §2.3, §4.3)
 
 # --- field and robot geometry (spec §1) -----------------------------------------------------

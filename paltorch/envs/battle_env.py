@@ -61,6 +61,9 @@ class BattleEnv(EnvBase):
         seed: seed of the battles' random streams.
         battle_ids: ``[B]`` ids of the battles in the experiment (default ``0..B-1``); a battle's
             numbers depend only on (seed, battle id), not on the rest of the batch.
+        robocode_names: the static opponent's leader tells its teammates by Robocode 1.9.3.9's
+            numbered robot names, as in real Robocode (it then reports its own droids as enemies:
+            ``paltorch/robots/names.py``); False gives it the true teams.
     """
 
     def __init__(
@@ -79,6 +82,7 @@ class BattleEnv(EnvBase):
         device: str | torch.device = "cpu",
         seed: int = 0,
         battle_ids: torch.Tensor | Sequence[int] | None = None,
+        robocode_names: bool = True,
     ) -> None:
         if isinstance(robots_per_team, bool) or int(robots_per_team) != robots_per_team or robots_per_team < 1:
             raise ValueError(f"robots_per_team must be an integer >= 1, got {robots_per_team!r}")
@@ -104,10 +108,10 @@ class BattleEnv(EnvBase):
             raise ValueError(f"battle_ids must have {b} entries, got shape {tuple(ids.shape)}")
         self.battle_ids = ids.to(dev)
         team1 = ["sample_team" if o == "static" else "pal" for o in self.opponents]
-        self.lineup = Lineup.build((["pal"] * b, team1), r, dev)
+        self.lineup = Lineup.build((["pal"] * b, team1), r, dev, robocode_names=robocode_names)
         self.scripted = self.lineup.scripted  # [B, N] robots run by the sample team
         self.pal = PalPrograms(b, n, self.tactics, self.float_dtype, dev)
-        self.sample = SampleTeamPrograms(b, n, self.float_dtype, dev)
+        self.sample = SampleTeamPrograms(b, n, self.float_dtype, dev, self.lineup.believed_mate)
         self.state: ArenaState | None = None  # the arena after the last turn (read-only for users)
         self.last_events = None  # TurnEvents of the last turn
         self._choose = {role: torch.zeros(b, n, dtype=torch.bool, device=dev) for role in ROLES}

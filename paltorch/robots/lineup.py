@@ -16,6 +16,7 @@ from torch import Tensor
 from paltorch.arena import ArenaConfig, ArenaState, new_state
 from paltorch.arena.commands import NO_MESSAGE, Commands
 from paltorch.arena.events import TurnEvents
+from paltorch.robots.names import believed_teammates, team_classes
 
 PROGRAM_KINDS = ("pal", "sample_team")
 NUM_TEAMS = 2
@@ -41,10 +42,15 @@ class Lineup:
     is_leader: Tensor  # [B, N] bool
     is_droid: Tensor  # [B, N] bool, MyFirstDroid (robocode.Droid)
     scripted: Tensor  # [B, N] bool, run by the sample team (else by PAL programs)
+    believed_mate: Tensor  # [B, N, N] bool, robot i's isTeammate(name of robot j) (see names.py)
 
     @classmethod
-    def build(cls, team_kinds: tuple[Sequence[str], Sequence[str]], robots_per_team: int, device) -> Lineup:
-        """``team_kinds``: per team, one ``PROGRAM_KINDS`` entry per battle."""
+    def build(
+        cls, team_kinds: tuple[Sequence[str], Sequence[str]], robots_per_team: int, device, robocode_names: bool = True
+    ) -> Lineup:
+        """``team_kinds``: per team, one ``PROGRAM_KINDS`` entry per battle. ``robocode_names``: the
+        sample team's leaders tell teammates from enemies as Robocode 1.9.3.9 does (by its
+        numbered names, ``names.py``), else by the true teams."""
         r = robots_per_team
         n = NUM_TEAMS * r
         robot = torch.arange(n, device=device)
@@ -52,9 +58,21 @@ class Lineup:
         sample = torch.tensor([[k == "sample_team" for k in kinds] for kinds in team_kinds], device=device).T  # [B, 2]
         scripted = sample.repeat_interleave(r, dim=1)  # [B, N]
         is_leader = ((robot % r) == 0).expand(b, n).contiguous()
+        team = robot // r * r
+        true_mates = (team[:, None] == team[None, :]) & ~torch.eye(n, dtype=torch.bool, device=device)
+        views: dict[tuple[str, str], Tensor] = {}  # one per distinct line-up, built once
+        rows = []
+        for kinds in zip(*team_kinds, strict=True):
+            if kinds not in views:
+                views[kinds] = (
+                    torch.tensor(believed_teammates(team_classes(kinds, r), team.tolist()), device=device)
+                    if robocode_names
+                    else true_mates
+                )
+            rows.append(views[kinds])
         return cls(
-            team=(robot // r * r).expand(b, n).contiguous(), is_leader=is_leader,
-            is_droid=scripted & ~is_leader, scripted=scripted,
+            team=team.expand(b, n).contiguous(), is_leader=is_leader,
+            is_droid=scripted & ~is_leader, scripted=scripted, believed_mate=torch.stack(rows),
         )  # fmt: skip
 
     def new_state(self, config: ArenaConfig, seed: int, battle_ids: Tensor) -> ArenaState:

@@ -53,8 +53,11 @@ def play(
     arena: ArenaConfig | None = None,
     tactics: Tactics | None = None,
     robots_per_team: int = 5,
+    robocode_names: bool = True,
 ) -> MatchResult:
-    """Plays ``battles`` battles of ``rounds`` rounds of team a (robots 0..R-1) against team b."""
+    """Plays ``battles`` battles of ``rounds`` rounds of team a (robots 0..R-1) against team b.
+
+    ``robocode_names``: sample-team leaders tell teammates as Robocode 1.9.3.9 does (``names.py``)."""
     for key, name in (("team_a", team_a), ("team_b", team_b)):
         if name not in TEAMS:
             raise ValueError(f"{key} must be one of {list(TEAMS)}, got {name!r}")
@@ -65,10 +68,10 @@ def play(
     cfg = arena or ArenaConfig(num_battles=b, teams=[0] * r + [1] * r, seed=seed)
     dev, dt = torch.device(cfg.device), cfg.torch_dtype
     tactics = tactics or Tactics()
-    lineup = Lineup.build(([_PROGRAM[team_a]] * b, [_PROGRAM[team_b]] * b), r, dev)
+    lineup = Lineup.build(([_PROGRAM[team_a]] * b, [_PROGRAM[team_b]] * b), r, dev, robocode_names=robocode_names)
     state = lineup.new_state(cfg, seed, torch.arange(b, device=dev))
     n = state.num_robots
-    pal, sample = PalPrograms(b, n, tactics, dt, dev), SampleTeamPrograms(b, n, dt, dev)
+    pal, sample = PalPrograms(b, n, tactics, dt, dev), SampleTeamPrograms(b, n, dt, dev, lineup.believed_mate)
     everyone = torch.ones(b, dtype=torch.bool, device=dev)
     sample.start_round(everyone, state)
     choose = {role: state.alive & ~lineup.scripted for role in ROLES}

@@ -22,6 +22,11 @@ queued event is dispatched at once, in the same turn; blocking calls are ``do ex
   survive, at most one or two scans per enemy and turn, so 5 vs 5 stays far below the bound);
 - the colour messages of ``run()`` are not sent (they change nothing but colours).
 
+Like the Java team, the leader reports whom ``isTeammate`` does not accept, and Robocode 1.9.3.9's
+names make it reject some of its own droids (``names.py``): with the PAL team listed first it
+reports all four of its droids, and its droids shoot at them. ``Lineup(robocode_names=False)``
+gives the team the true teams instead.
+
 All tensors are ``[B, N]`` (or ``[B, N, ...]``); the env uses the commands of the robots it runs
 with this team.
 """
@@ -32,7 +37,7 @@ import torch
 from torch import Tensor
 
 from paltorch.arena import rng
-from paltorch.arena.angles import normal_relative_angle
+from paltorch.arena.angles import normal_relative_angle_degrees, to_degrees, to_radians
 from paltorch.arena.commands import NO_MESSAGE, Commands
 from paltorch.arena.constants import DEGREES_TO_RADIANS, HALF_PI
 from paltorch.arena.events import TurnEvents
@@ -64,7 +69,10 @@ def fresh(time: Tensor, now: Tensor) -> Tensor:
 class SampleTeamPrograms:
     """MyFirstLeader / MyFirstDroid for every robot of ``[B, N]``; the env picks whose commands it uses."""
 
-    def __init__(self, b: int, n: int, dtype: torch.dtype, device) -> None:
+    def __init__(self, b: int, n: int, dtype: torch.dtype, device, believed_mate: Tensor | None = None) -> None:
+        """``believed_mate [B, N, N]``: whom each leader's ``isTeammate`` accepts (``Lineup.believed_mate``;
+        default: the true teams of the state)."""
+        self.believed_mate = believed_mate
         if n > MAX_ROBOTS:
             raise ValueError(f"the sample team supports at most {MAX_ROBOTS} robots per battle, got {n}")
         self.b, self.n, self.dtype, self.device = b, n, dtype, torch.device(device)
@@ -163,8 +171,9 @@ class SampleTeamPrograms:
         free = (phase == DROID_IDLE) & droid & qv.any(-1)
         head = torch.argmax(qv.to(torch.int8), dim=-1, keepdim=True)  # [B, N, 1]
         px, py = torch.gather(qx, -1, head).squeeze(-1), torch.gather(qy, -1, head).squeeze(-1)
-        theta = torch.atan2(px - s.x, py - s.y)
-        c.gun_turn = normal_relative_angle(theta - s.gun_heading)
+        # turnGunRight(normalRelativeAngleDegrees(toDegrees(atan2(dx, dy)) - getGunHeading())), in degrees
+        theta = to_degrees(torch.atan2(px - s.x, py - s.y))
+        c.gun_turn = to_radians(normal_relative_angle_degrees(theta - to_degrees(s.gun_heading)))
         c.set_gun_turn = free
         phase = torch.where(free, DROID_TURNING, phase)
         qv = qv & ~(free[..., None] & (torch.arange(qv.shape[-1], device=dev) == head))
@@ -187,9 +196,12 @@ class SampleTeamPrograms:
         self.hit_time = torch.where(was_hit, now, self.hit_time)
         # ScannedRobotEvent (priority 10) of enemies; the position as the Java code computes it.
         # The scans of t - 1 still queued move to slot 0, older ones are dropped (EventQueue.clear).
-        enemy = s.team[..., :, None] != s.team[..., None, :]  # [B, N, N]
+        # onScannedRobot: "if (isTeammate(e.getName())) return;" with Robocode's names (names.py)
+        mate = self.believed_mate if self.believed_mate is not None else s.team[..., :, None] == s.team[..., None, :]
+        enemy = ~mate  # [B, N, N]
         seen = events.scanned & enemy & leader[..., None]
-        angle = s.heading[..., None] + events.scan_bearing  # getHeading() + e.getBearing()
+        # in degrees, as the Java code: getHeading() + e.getBearing(), then Math.toRadians
+        angle = to_radians(to_degrees(s.heading)[..., None] + to_degrees(events.scan_bearing))
         ex = s.x[..., None] + events.scan_distance * torch.sin(angle)
         ey = s.y[..., None] + events.scan_distance * torch.cos(angle)
         # the dispatch order of one turn's scans: ScannedRobotEvent.compareTo puts the closer robot

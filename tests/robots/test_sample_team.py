@@ -116,3 +116,30 @@ def test_no_broadcasts_while_the_leader_turns_after_a_hit():
     assert end > h + 2
     for i in range(h + 1, end + 1):  # commands set while the handler runs carry no message
         assert int(log[i][2].message[0, 5]) < 0
+
+
+def test_with_robocode_names_the_leader_reports_its_own_droids():
+    """PAL listed first: MyFirstLeader's isTeammate accepts none of its droids (names.py), so it
+    broadcasts their positions too; with the true teams it does not."""
+    robots = FAR + [
+        (400.0, 300.0, 0.0),
+        (400.0, 420.0, 0.0),
+        (520.0, 300.0, 0.0),
+        (400.0, 180.0, 0.0),
+        (280.0, 300.0, 0.0),
+    ]
+    sent = {}
+    for names in (True, False):
+        lineup = Lineup.build((["pal"], ["sample_team"]), 5, "cpu", robocode_names=names)
+        s = scene(robots, teams=lineup.team[0].tolist(), leaders=lineup.is_leader[0].tolist(), droids=DROIDS)
+        team = SampleTeamPrograms(1, 10, torch.float64, "cpu", lineup.believed_mate)
+        team.start_round(torch.ones(1, dtype=torch.bool), s)
+        _, log = play(s, team, lineup, 12)
+        codes = [int(c.message[0, 5]) for _, _, c in log]
+        bits = 0
+        for code in codes:
+            bits |= max(code, 0)
+        sent[names] = {j for j in range(10) if bits & ((1 << j) | (1 << (j + 31)))}
+    assert sent[True] & {6, 7, 8, 9}, "its own droids are reported"
+    assert not sent[False] & {6, 7, 8, 9}
+    assert sent[True] & {0, 1, 2, 3, 4} and sent[False] & {0, 1, 2, 3, 4}
