@@ -31,6 +31,7 @@ DEFAULTS = {
     "battles": "1",
     "seed": "0",
     "out": "",
+    "robocode_names": "true",
     "threads": "1",
 }
 INTEGER_KEYS = ("rounds", "battles", "seed", "threads")
@@ -99,10 +100,14 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     torch.set_num_threads(args["threads"])
     t0 = time.perf_counter()
-    result = play(
-        args["team_a"], args["team_b"], rounds=args["rounds"], battles=args["battles"], seed=args["seed"],
-        robocode_names=args["robocode_names"],
-    )  # fmt: skip
+    try:
+        result = play(
+            args["team_a"], args["team_b"], rounds=args["rounds"], battles=args["battles"], seed=args["seed"],
+            robocode_names=args["robocode_names"],
+        )  # fmt: skip
+    except ValueError as err:
+        print(f"battle.py: {err}", file=sys.stderr)
+        return 2
     wall = time.perf_counter() - t0
     print(table(result, (args["team_a"], args["team_b"])))
     print(f"{result.turns:,} battle-turns in {wall:.1f} s ({result.turns / wall:,.0f} battle-turns/s)")

@@ -1,0 +1,32 @@
+"""scripts/battle.py: a small match writes the documented JSON and prints the table; bad keys exit 2."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_battle_writes_rounds_json(tmp_path):
+    out = tmp_path / "results.json"
+    run = subprocess.run(
+        [sys.executable, "scripts/battle.py", "team_a=sample_team", "team_b=random", "rounds=1", "battles=2",
+         f"out={out}"],
+        cwd=ROOT, capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    assert "1sts" in run.stdout and "a: sample_team" in run.stdout and "b: random" in run.stdout
+    doc = json.loads(out.read_text())
+    assert [(r["battle"], r["round"]) for r in doc["rounds"]] == [(0, 0), (1, 0)]
+    for row in doc["rounds"]:
+        assert set(row) == {"battle", "round", "decided_turn", "winner"}
+        assert row["winner"] in ("a", "b", "draw") and row["decided_turn"] > 0
+
+
+def test_battle_rejects_bad_input():
+    for args, message in ((["team_a=robot"], "team_a must be one of"), (["rounds=x"], "rounds must be an integer"),
+                          (["colour=red"], "unknown argument 'colour=red'"), (["rounds=0"], "rounds must be an integer >= 1")):  # fmt: skip
+        run = subprocess.run([sys.executable, "scripts/battle.py", *args], cwd=ROOT, capture_output=True, text=True)
+        assert run.returncode == 2 and message in run.stderr
