@@ -30,3 +30,17 @@ def test_battle_rejects_bad_input():
                           (["colour=red"], "unknown argument 'colour=red'"), (["rounds=0"], "rounds must be an integer >= 1")):  # fmt: skip
         run = subprocess.run([sys.executable, "scripts/battle.py", *args], cwd=ROOT, capture_output=True, text=True)
         assert run.returncode == 2 and message in run.stderr
+
+
+def test_compare_rounds_on_the_validation_files():
+    run = subprocess.run(
+        [sys.executable, "scripts/compare_rounds.py", "docs/validation/robocode_myfirstteam.json",
+         "docs/validation/paltorch_myfirstteam.json"],
+        cwd=ROOT, capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    assert "Kolmogorov-Smirnov" in run.stdout and "a/b/draw" in run.stdout
+    bad = subprocess.run(
+        [sys.executable, "scripts/compare_rounds.py", "missing.json", "docs/validation/paltorch_myfirstteam.json"],
+        cwd=ROOT, capture_output=True, text=True,
+    )  # fmt: skip
+    assert bad.returncode == 2 and "not a rounds file" in bad.stderr
