@@ -52,6 +52,23 @@ def random_commands(b: int, n: int, generator: torch.Generator, device: str, dty
     return pool
 
 
+def _timed(run, b: int, turns: int, repeats: int, device: str) -> list[float]:
+    """Battle-turns/s of ``repeats`` timed calls ``run(turns)`` after a warm-up."""
+
+    def once(k: int) -> None:
+        run(k)
+        if device != "cpu":
+            torch.cuda.synchronize()
+
+    once(max(5, turns // 5))  # warm-up
+    rates = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        once(turns)
+        rates.append(b * turns / (time.perf_counter() - t0))
+    return rates
+
+
 def bench_arena(b: int, turns: int, repeats: int, device: str, dtype: str = "float64") -> list[float]:
     """Battle-turns/s of ``Arena.step`` (rounds restart as they end), one value per repeat."""
     arena = Arena(ArenaConfig(num_battles=b, device=device, dtype=dtype, seed=1))
@@ -64,16 +81,8 @@ def bench_arena(b: int, turns: int, repeats: int, device: str, dtype: str = "flo
             state, _ = arena.step(state, pool[i % _POOL], validate=False)
             if i % 50 == 49:  # restart finished rounds now and then, as a training loop would
                 state = arena.next_round(state)
-        if device != "cpu":
-            torch.cuda.synchronize()
 
-    run(max(10, turns // 5))  # warm-up
-    rates = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        run(turns)
-        rates.append(b * turns / (time.perf_counter() - t0))
-    return rates
+    return _timed(run, b, turns, repeats, device)
 
 
 def bench_env(b: int, turns: int, repeats: int, device: str, dtype: str = "float64") -> list[float]:
@@ -93,16 +102,8 @@ def bench_env(b: int, turns: int, repeats: int, device: str, dtype: str = "float
                     NUM_ACTIONS[role], td[role, "mask"].shape, generator=g, device=device
                 )
             _, td = env.step_and_maybe_reset(td)
-        if device != "cpu":
-            torch.cuda.synchronize()
 
-    run(max(5, turns // 5))  # warm-up
-    rates = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        run(turns)
-        rates.append(b * turns / (time.perf_counter() - t0))
-    return rates
+    return _timed(run, b, turns, repeats, device)
 
 
 def bench_train(b: int, turns: int, repeats: int, device: str, dtype: str = "float64") -> list[float]:
@@ -123,16 +124,8 @@ def bench_train(b: int, turns: int, repeats: int, device: str, dtype: str = "flo
             learner.update(out)
             nxt = out.get("next")
             ed_sum = ed_sum + torch.where(nxt.get("done"), team_ed(nxt.get("robots")), 0.0)
-        if device != "cpu":
-            torch.cuda.synchronize()
 
-    run(max(5, turns // 5))  # warm-up
-    rates = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        run(turns)
-        rates.append(b * turns / (time.perf_counter() - t0))
-    return rates
+    return _timed(run, b, turns, repeats, device)
 
 
 BENCHES = {"arena": bench_arena, "env": bench_env, "train": bench_train}
