@@ -16,8 +16,9 @@ second PAL team), chosen per battle so that one batch can mix both. Each role is
 - ``running_action``: the action in force during this step (the one that completed, where
   ``completed``), whatever the policy wrote for busy agents.
 
-``robots`` ``[B, T, R]`` holds per-robot round figures for metrics (energy, alive, start energy,
-turns fought, shots, hits). Root ``done`` / ``terminated`` ``[B, 1]`` mark the end of a round
+``robots`` ``[B, T, R]`` holds per-robot round figures for metrics (energy now, alive, start energy,
+energy at the decisive turn (0 for the dead), turns fought until death or the decision, shots,
+hits on enemies and on teammates). Root ``done`` / ``terminated`` ``[B, 1]`` mark the end of a round
 (after the optional tail); ``truncated`` marks a round cut at ``max_round_turns``. A reset
 (partial through ``"_reset"``) starts the next round of those battles only; Q-tables are not the
 env's business. The battles' random streams come from ``seed`` and ``battle_ids``; the global torch
@@ -42,7 +43,6 @@ from paltorch.robots.tactics import Tactics
 
 OPPONENTS = ("static", "learning")
 NUM_TEAMS = 2
-ROBOT_KEYS = ("energy", "energy_start", "alive", "turns_fought", "shots", "hits", "teammate_hits")
 
 
 class BattleEnv(EnvBase):
@@ -143,7 +143,7 @@ class BattleEnv(EnvBase):
         fl = lambda: Unbounded(shape=shape, dtype=self.float_dtype, device=dev)  # noqa: E731
         it = lambda: Unbounded(shape=shape, dtype=torch.int64, device=dev)  # noqa: E731
         obs["robots"] = Composite(
-            energy=fl(), energy_start=fl(), alive=boolean(), turns_fought=it(), shots=it(), hits=it(),
+            energy=fl(), energy_start=fl(), energy_final=fl(), alive=boolean(), turns_fought=it(), shots=it(), hits=it(),
             teammate_hits=it(), shape=shape, device=dev,
         )  # fmt: skip
         root = (b, 1)
@@ -173,7 +173,8 @@ class BattleEnv(EnvBase):
         s, m = self.state, mask[:, None]
         izeros = torch.zeros_like(s.team)
         fresh = {
-            "energy_start": s.energy, "turns_fought": izeros, "shots": izeros, "hits": izeros, "teammate_hits": izeros,
+            "energy_start": s.energy, "energy_final": s.energy, "turns_fought": izeros, "shots": izeros,
+            "hits": izeros, "teammate_hits": izeros,
         }  # fmt: skip
         if not self._round_stats:
             self._round_stats = {k: v.clone() for k, v in fresh.items()}
@@ -240,6 +241,9 @@ class BattleEnv(EnvBase):
         st = self._round_stats
         fought = s.alive & ~s.round_over[:, None]  # alive during this turn, before the decision
         st["turns_fought"] = st["turns_fought"] + fought.to(torch.int64)
+        st["energy_final"] = torch.where(
+            s.round_over[:, None], st["energy_final"], self.state.energy
+        )  # frozen at the decision
         st["shots"] = st["shots"] + events.fired.to(torch.int64)
         st["hits"] = st["hits"] + report.hits_enemy
         st["teammate_hits"] = st["teammate_hits"] + report.hits_teammate

@@ -22,8 +22,11 @@ def robot_ed(energy_final: Tensor, energy_start: Tensor, turns_fought: Tensor) -
 
 
 def team_ed(robots) -> Tensor:
-    """``[B, T]`` team ED from the env's ``("next", "robots")`` group at a round's end ``[B, T, R]``."""
-    return robot_ed(robots.get("energy"), robots.get("energy_start"), robots.get("turns_fought")).mean(-1)
+    """``[B, T]`` team ED from the env's ``("next", "robots")`` group at a round's end ``[B, T, R]``
+    (``energy_final``: the energy at the decisive turn, which the optional tail does not change)."""
+    final = robots.get("energy_final", None)
+    final = robots.get("energy") if final is None else final
+    return robot_ed(final, robots.get("energy_start"), robots.get("turns_fought")).mean(-1)
 
 
 def epochs(curve: Tensor, epoch_rounds: int = EPOCH_ROUNDS) -> Tensor:

@@ -177,3 +177,17 @@ def test_reset_td_is_full_batch():
     env.step(td)
     td = env.reset(TensorDict({"_reset": torch.tensor([[True], [False]])}, batch_size=[2]))
     assert td.batch_size == torch.Size([2]) and int(env.state.round[0]) == 1 and int(env.state.round[1]) == 0
+
+
+def test_round_figures_freeze_at_the_decisive_turn():
+    """With Robocode's 150-turn tail, energy_final and turns_fought stop at the decision."""
+    env = BattleEnv(num_battles=2, opponent="static", round_tail_turns=150, seed=9)
+    outs, dones = _random_rollout(env, 3000)
+    t, b = torch.nonzero(dones)[0].tolist()
+    end = outs[t]["next"]
+    decided = int(end["turn"][b]) - 150  # the round ends after the full tail
+    robots = end["robots"][b]
+    assert int(robots["turns_fought"].max()) == decided, "a survivor fought until the decision, not the tail"
+    died_before = robots["turns_fought"] < decided
+    assert (robots["energy_final"][died_before] == 0).all()
+    assert (robots["energy_final"] >= 0).all()
