@@ -60,6 +60,11 @@ class Commands:
                 values[f.name] = zeros.clone()
         return cls(**values)
 
+    @classmethod
+    def where(cls, mask: Tensor, a: Commands, b: Commands) -> Commands:
+        """Per robot, the commands of ``a`` where ``mask [B, N]`` is True, else those of ``b``."""
+        return cls(**{f.name: torch.where(mask, getattr(a, f.name), getattr(b, f.name)) for f in fields(cls)})
+
     def validate(self) -> None:
         """Raises ``ValueError`` for a fire power that is not finite (it would put NaN in the state)."""
         if not bool(torch.isfinite(self.fire_power).logical_or(~self.fire).all()):

@@ -90,13 +90,7 @@ class Lineup:
 
     def merge(self, scripted_commands: Commands, pal_commands: Commands) -> Commands:
         """Each robot's commands from its own program."""
-        m = self.scripted
-        return Commands(
-            **{
-                f.name: torch.where(m, getattr(scripted_commands, f.name), getattr(pal_commands, f.name))
-                for f in dataclasses.fields(Commands)
-            }
-        )
+        return Commands.where(self.scripted, scripted_commands, pal_commands)
 
     def pal_view(self, events: TurnEvents) -> TurnEvents:
         """The events as PAL robots read them: a scripted team's message codes mean something else."""

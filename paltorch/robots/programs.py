@@ -66,6 +66,7 @@ class PalPrograms:
         self.gun_slot = torch.full((b, n), -1, dtype=torch.int64, device=device)  # [B, N] its bullet slot
         self.gun_has_aim = false.clone()  # [B, N] the gunner had an aim point this turn
         self.help_attacker = torch.full((b, n), -1, dtype=torch.int64, device=device)  # [B, N] to broadcast
+        self._locks_radar = torch.tensor(commander.LOCKS_RADAR, device=device)  # [A] radar lock per action
 
     def start_round(self, mask: Tensor) -> None:
         """New program instances in the battles ``mask [B]`` (spec §13.4): nothing is kept."""
@@ -73,7 +74,7 @@ class PalPrograms:
         m = mask[:, None]  # [B, 1]
         self.perception = self.perception.reset_where(mask)
         for name, value in vars(fresh).items():
-            if name in ("tactics", "b", "n", "dtype", "device", "perception"):
+            if name in ("tactics", "b", "n", "dtype", "device", "perception", "_locks_radar"):
                 continue
             if isinstance(value, dict):
                 setattr(self, name, {k: torch.where(m, v, getattr(self, name)[k]) for k, v in value.items()})
@@ -106,7 +107,7 @@ class PalPrograms:
         start_cmd = choosing["commander"] & alive
         new_target = commander.choose_target(self.action["commander"], p, s)
         self.target = torch.where(start_cmd, new_target, self.target)
-        lock = torch.tensor(commander.LOCKS_RADAR, device=self.device)[self.action["commander"]]
+        lock = self._locks_radar[self.action["commander"]]
         self.lock = torch.where(start_cmd, lock, self.lock)
         c.radar_turn = commander.radar_turn(self.target, self.lock, p, s, t)
         c.set_radar_turn = alive.clone()

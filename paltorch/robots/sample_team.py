@@ -116,7 +116,7 @@ class SampleTeamPrograms:
         c.distance = torch.full_like(c.distance, LEG)
         leader = state.is_leader & ~state.is_droid
         c.set_radar_turn, c.set_distance = leader.clone(), leader.clone()
-        self.next = _where_commands(mask[:, None].expand(self.b, self.n), c, old_next)
+        self.next = Commands.where(mask[:, None].expand(self.b, self.n), c, old_next)
 
     def commands(self, state: ArenaState) -> Commands:
         """What every robot set at the current robot time (``execute()``), for the next turn."""
@@ -253,9 +253,3 @@ class SampleTeamPrograms:
         c.radar_turn = torch.full_like(c.radar_turn, RADAR_SPIN)
         c.set_radar_turn = to_ahead
         self.leader_phase = torch.where(to_back, LEADER_BACK, torch.where(to_ahead, LEADER_AHEAD, self.leader_phase))
-
-
-def _where_commands(mask: Tensor, a: Commands, b: Commands) -> Commands:
-    from dataclasses import fields
-
-    return Commands(**{f.name: torch.where(mask, getattr(a, f.name), getattr(b, f.name)) for f in fields(Commands)})
