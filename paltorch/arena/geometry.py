@@ -14,6 +14,7 @@ from __future__ import annotations
 import torch
 from torch import Tensor
 
+from paltorch.arena import mathfn
 from paltorch.arena.constants import DEGREES_TO_RADIANS, ROBOT_HALF_WIDTH, ROBOT_WIDTH
 
 # Clipping passes of the unrolled Cohen-Sutherland loop. Each pass clips against one edge; a
@@ -116,7 +117,7 @@ class PieArc:
         normx = (px - self.ax) / self.size - 0.5
         normy = (py - self.ay) / self.size - 0.5
         inside = (normx * normx + normy * normy) < 0.25
-        ang = -(torch.atan2(normy, normx) * RADIANS_TO_DEGREES)
+        ang = -(mathfn.atan2(normy, normx) * RADIANS_TO_DEGREES)
         return inside & arc_contains_angle(self.start, self.extent, ang)
 
     def start_line_touches(self, bx: Tensor, by: Tensor) -> Tensor:

@@ -13,6 +13,7 @@ from dataclasses import dataclass, fields, replace
 import torch
 from torch import Tensor
 
+from paltorch.arena import mathfn
 from paltorch.arena.events import TurnEvents
 from paltorch.arena.rules.teams import inbox
 from paltorch.arena.state import ArenaState
@@ -141,7 +142,7 @@ def observe(p: Perception, state: ArenaState, events: TurnEvents) -> Perception:
 
 def distances_to_tracks(p: Perception, state: ArenaState) -> Tensor:
     """``[B, N, N]`` distance from observer i's current centre to j's last known position."""
-    return torch.hypot(p.x - state.x[..., :, None], p.y - state.y[..., :, None])
+    return mathfn.hypot(p.x - state.x[..., :, None], p.y - state.y[..., :, None])
 
 
 def mean_position(p: Perception, which: Tensor) -> tuple[Tensor, Tensor, Tensor]:

@@ -36,7 +36,7 @@ from __future__ import annotations
 import torch
 from torch import Tensor
 
-from paltorch.arena import rng
+from paltorch.arena import mathfn, rng
 from paltorch.arena.angles import normal_relative_angle_degrees, to_degrees, to_radians
 from paltorch.arena.commands import NO_MESSAGE, Commands
 from paltorch.arena.constants import DEGREES_TO_RADIANS, HALF_PI
@@ -172,7 +172,7 @@ class SampleTeamPrograms:
         head = torch.argmax(qv.to(torch.int8), dim=-1, keepdim=True)  # [B, N, 1]
         px, py = torch.gather(qx, -1, head).squeeze(-1), torch.gather(qy, -1, head).squeeze(-1)
         # turnGunRight(normalRelativeAngleDegrees(toDegrees(atan2(dx, dy)) - getGunHeading())), in degrees
-        theta = to_degrees(torch.atan2(px - s.x, py - s.y))
+        theta = to_degrees(mathfn.atan2(px - s.x, py - s.y))
         c.gun_turn = to_radians(normal_relative_angle_degrees(theta - to_degrees(s.gun_heading)))
         c.set_gun_turn = free
         phase = torch.where(free, DROID_TURNING, phase)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import torch
 from torch import Tensor
 
+from paltorch.arena import mathfn
 from paltorch.arena.angles import normal_relative_angle
 from paltorch.arena.constants import (
     HALF_PI,
@@ -106,7 +107,7 @@ def ram_robots(
     eye = torch.eye(n, dtype=torch.bool, device=x.device)
     overlap = overlap & ~eye & active[..., :, None] & active[..., None, :] & (velocity != 0)[..., :, None]  # [B, N, N]
     b, i, j = overlap.nonzero(as_tuple=True)  # [P] touching pairs (rare): the exact rule runs on these
-    angle = torch.atan2(x[b, j] - x[b, i], y[b, j] - y[b, i])
+    angle = mathfn.atan2(x[b, j] - x[b, i], y[b, j] - y[b, i])
     bearing = normal_relative_angle(angle - heading[b, i])
     v = velocity[b, i]
     ahead = (bearing > -HALF_PI) & (bearing < HALF_PI)

@@ -13,6 +13,7 @@ import math
 import torch
 from torch import Tensor
 
+from paltorch.arena import mathfn
 from paltorch.arena.angles import normal_absolute_angle, normal_relative_angle
 from paltorch.arena.constants import HALF_PI, PI, RADAR_SCAN_RADIUS, TWO_PI
 from paltorch.arena.geometry import PieArc
@@ -86,7 +87,7 @@ def scan(
     pair = pair & (dist2 <= reach * reach)
     b, i, j = pair.nonzero(as_tuple=True)  # [P] pairs in range
     dist = torch.sqrt(dist2[b, i, j])
-    rel = normal_relative_angle(torch.atan2(dx[b, i, j], dy[b, i, j]) - last_radar_heading[b, i])
+    rel = normal_relative_angle(mathfn.atan2(dx[b, i, j], dy[b, i, j]) - last_radar_heading[b, i])
     ratio = torch.clamp(_BOX_HALF_DIAGONAL / torch.clamp(dist, min=1e-9), max=1.0)
     half_width = torch.where(dist <= _BOX_HALF_DIAGONAL + 1.0, PI, torch.asin(ratio) + _BROAD_MARGIN)
     keep = _in_sweep(rel, sweep[b, i], half_width)
@@ -102,6 +103,6 @@ def scan(
     bearing = torch.zeros_like(dx)
     distance = torch.zeros_like(dx)
     scanned[b, i, j] = True
-    bearing[b, i, j] = normal_relative_angle(torch.atan2(pdx, pdy) - heading[b, i])
-    distance[b, i, j] = torch.hypot(pdx, pdy)
+    bearing[b, i, j] = normal_relative_angle(mathfn.atan2(pdx, pdy) - heading[b, i])
+    distance[b, i, j] = mathfn.hypot(pdx, pdy)
     return scanned, bearing, distance

@@ -12,6 +12,7 @@ from __future__ import annotations
 import torch
 from torch import Tensor
 
+from paltorch.arena import mathfn
 from paltorch.arena.angles import normal_relative_angle
 from paltorch.arena.state import ArenaState
 from paltorch.robots.perception import Perception, closest, relations
@@ -65,7 +66,7 @@ def radar_turn(target: Tensor, lock: Tensor, p: Perception, state: ArenaState, t
     ``radar_lock_factor``; sweep (or lock with no known target) turns for ever."""
     tx = torch.gather(p.x, -1, target.clamp(min=0)[..., None]).squeeze(-1)
     ty = torch.gather(p.y, -1, target.clamp(min=0)[..., None]).squeeze(-1)
-    bearing = torch.atan2(tx - state.x, ty - state.y)  # absolute, Robocode's atan2(dx, dy)
+    bearing = mathfn.atan2(tx - state.x, ty - state.y)  # absolute, Robocode's atan2(dx, dy)
     locked = lock & _known_alive(p, target)
     return torch.where(
         locked, tactics.radar_lock_factor * normal_relative_angle(bearing - state.radar_heading), RADAR_SWEEP

@@ -15,6 +15,7 @@ import math
 import torch
 from torch import Tensor
 
+from paltorch.arena import mathfn
 from paltorch.arena.angles import normal_relative_angle
 from paltorch.arena.events import TurnEvents
 from paltorch.arena.state import ArenaState
@@ -39,8 +40,8 @@ def plan_move(
     enemy, mate = relations(state.team)
     ex, ey, any_enemy = mean_position(p, enemy)
     mx, my, any_mate = mean_position(p, mate)
-    toward_enemy = torch.atan2(ex - state.x, ey - state.y)
-    away_from_mates = torch.atan2(state.x - mx, state.y - my)
+    toward_enemy = mathfn.atan2(ex - state.x, ey - state.y)
+    away_from_mates = mathfn.atan2(state.x - mx, state.y - my)
     random_heading = 2.0 * math.pi * uniform[..., 0]
     random_distance = (
         tactics.random_distance_min + (tactics.random_distance_max - tactics.random_distance_min) * uniform[..., 1]

@@ -16,6 +16,7 @@ import math
 import torch
 from torch import Tensor
 
+from paltorch.arena import mathfn
 from paltorch.arena.angles import normal_relative_angle
 from paltorch.arena.constants import BULLET_SPEED_BASE, BULLET_SPEED_PER_POWER, ROBOT_HALF_WIDTH
 from paltorch.arena.events import TurnEvents
@@ -81,7 +82,9 @@ def gun_orders(
     ax: Tensor, ay: Tensor, has_aim: Tensor, fired: Tensor, state: ArenaState, tactics: Tactics
 ) -> tuple[Tensor, Tensor]:
     """``[B, N]`` gun turn toward the aim (0 without one) and whether to fire now."""
-    turn = torch.where(has_aim, normal_relative_angle(torch.atan2(ax - state.x, ay - state.y) - state.gun_heading), 0.0)
+    turn = torch.where(
+        has_aim, normal_relative_angle(mathfn.atan2(ax - state.x, ay - state.y) - state.gun_heading), 0.0
+    )
     tolerance = math.radians(tactics.aim_tolerance_deg)
     fire = has_aim & ~fired & (state.gun_heat == 0) & (turn.abs() <= tolerance) & state.alive
     return turn, fire
