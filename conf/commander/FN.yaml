@@ -1,0 +1,3 @@
+# The commander agents of the PAL team have personality FN.
+defaults:
+  - /personality/FN@_here_

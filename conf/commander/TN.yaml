@@ -1,0 +1,3 @@
+# The commander agents of the PAL team have personality TN.
+defaults:
+  - /personality/TN@_here_

@@ -1,0 +1,3 @@
+# The commander agents of the PAL team have personality TS.
+defaults:
+  - /personality/TS@_here_

@@ -1,0 +1,3 @@
+# The commander agents of the PAL team have personality none.
+defaults:
+  - /personality/none@_here_

@@ -1,0 +1,3 @@
+# The driver agents of the PAL team have personality FS.
+defaults:
+  - /personality/FS@_here_

@@ -1,0 +1,3 @@
+# The gunner agents of the PAL team have personality FN.
+defaults:
+  - /personality/FN@_here_

@@ -1,0 +1,3 @@
+# The gunner agents of the PAL team have personality FS.
+defaults:
+  - /personality/FS@_here_

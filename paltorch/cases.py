@@ -1,0 +1,64 @@
+"""How the cases of a run share one batch: case ``c`` owns battles ``[c * reps, (c + 1) * reps)``.
+
+Each battle's random streams are keyed by a battle id derived from its case's name and its
+replication index, never from its position in the batch. A case therefore plays exactly the same
+battles alone (a multirun job) as inside ``experiment=paper`` (DESIGN §7, batch independence), and
+different cases get independent streams.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass
+
+import torch
+
+from paltorch.arena.rng import hash_words
+from paltorch.config import STUDY_OF_OPPONENT, CaseSettings
+from paltorch.pal.personality import ROLES
+
+
+def case_battle_ids(case: CaseSettings, replications: int) -> torch.Tensor:
+    """``[reps]`` int64 battle ids: a hash of (crc32 of the case name, replication)."""
+    key = zlib.crc32(case.name.encode())
+    return hash_words(key, torch.arange(replications, dtype=torch.int64))
+
+
+@dataclass
+class CaseBatch:
+    """The layout of ``cases`` x ``replications`` battles in one batch."""
+
+    cases: list[CaseSettings]
+    replications: int
+
+    @property
+    def num_battles(self) -> int:
+        return len(self.cases) * self.replications
+
+    def battles(self, index: int) -> slice:
+        """The batch slice of case ``index``."""
+        return slice(index * self.replications, (index + 1) * self.replications)
+
+    def battle_ids(self) -> torch.Tensor:
+        """``[B]`` battle ids of the whole batch."""
+        return torch.cat([case_battle_ids(c, self.replications) for c in self.cases])
+
+    def opponents(self) -> list[str]:
+        """``B`` opponent kinds."""
+        return [c.opponent for c in self.cases for _ in range(self.replications)]
+
+    def personalities(self) -> dict[str, list[str]]:
+        """role -> ``B`` personalities of team 0."""
+        return {role: [getattr(c, role) for c in self.cases for _ in range(self.replications)] for role in ROLES}
+
+
+def case_info(case: CaseSettings) -> dict:
+    """The case's identity, as written to ``case.json``."""
+    return {
+        "name": case.name,
+        "opponent": case.opponent,
+        **{role: getattr(case, role) for role in ROLES},
+        "study": STUDY_OF_OPPONENT[case.opponent],
+        "varied_role": case.varied_role,
+        "table6_case": case.table6_case,
+    }
