@@ -39,6 +39,13 @@ TALLIES: dict[str, tuple[tuple[int, int, int, int], ...]] = {
     ),
 }
 
+# Short names of the actions, in action order (for logs and figures).
+ACTION_NAMES: dict[str, tuple[str, ...]] = {
+    "commander": ("attacker_of_teammate", "closest_enemy", "last_shooter", "teammates_target"),
+    "driver": ("do_not_move", "advance", "retreat", "spread_out", "random"),
+    "gunner": ("do_not_fire", "fire_at_target", "fire_at_group", "lead_target"),
+}
+
 # paper/pal2014.yaml `personalities`: A as (A_S, A_N, A_T, A_F)
 PERSONALITIES: dict[str, tuple[int, int, int, int]] = {
     "none": (0, 0, 0, 0),

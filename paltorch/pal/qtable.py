@@ -151,13 +151,20 @@ class TabularQLearner(nn.Module):
         return TensorDict({**out, "next": TensorDict(nxt, batch_size=b)}, batch_size=b)
 
     @torch.no_grad()
-    def update(self, step_td: TensorDictBase) -> None:
-        """Remembers the choices at t, then applies Eq. 1 in place for the actions completed at t + 1."""
+    def update(self, step_td: TensorDictBase, active: Tensor | None = None) -> None:
+        """Remembers the choices at t, then applies Eq. 1 in place for the actions completed at t + 1.
+
+        ``active``: ``[B]`` bool, the battles that still learn (None: all); a battle that has played
+        all its rounds keeps its tables, so that it ends as it would alone.
+        """
         self.remember_choices(step_td)
         for role in ROLES:
             g = step_td.get(("next", role))
+            completed = g.get("completed")  # [B, T, R]
+            if active is not None:
+                completed = completed & active[:, None, None]
             self.apply(role, getattr(self, f"start_state_{role}"), getattr(self, f"start_action_{role}"),
-                       g.get("reward")[..., 0], g.get("observation"), g.get("terminal"), g.get("completed"))  # fmt: skip
+                       g.get("reward")[..., 0], g.get("observation"), g.get("terminal"), completed)  # fmt: skip
 
     @torch.no_grad()
     def apply(self, role: str, s: Tensor, a: Tensor, r: Tensor, s_next: Tensor, terminal: Tensor, done: Tensor) -> None:
