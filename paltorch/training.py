@@ -2,24 +2,44 @@
 
 ``learn`` runs the manual loop of torchrl-facts §5 (fused policy, ``env.step_and_maybe_reset``,
 in-place learner) until every battle has finished ``rounds`` rounds, and returns each round's team
-energy derivative. The Hydra app (``scripts/train.py``) builds on it; this module never imports
-hydra.
+energy derivative. ``run(cfg)`` is the same loop for a whole configured run: its cases as one batch,
+per-round metrics, TensorBoard, checkpoints, resume and the result files. The Hydra app
+(``scripts/train.py``) calls ``run``; this module never imports hydra.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import signal
+import threading
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import torch
 from torch import Tensor
 from torchrl.envs import TransformedEnv
 
+from paltorch.cases import CaseBatch, case_info
+from paltorch.config import CaseSettings, ConfigError, TrainConfig, validate
 from paltorch.envs import BattleEnv
-from paltorch.metrics.energy_derivative import team_ed
+from paltorch.metrics.energy_derivative import epochs, mean_and_standard_error, team_ed
+from paltorch.metrics.rounds import RoundRecorder
+from paltorch.metrics.tensorboard import CaseWriter
+from paltorch.outputs import (
+    CHECKPOINT_FILE,
+    RUN_FILE,
+    load_checkpoint,
+    read_status,
+    save_checkpoint,
+    write_case,
+    write_json,
+)
 from paltorch.pal.personality import ROLES, check_personality
 from paltorch.pal.qtable import EpsilonGreedyPolicy, QTables, TabularQLearner
 from paltorch.pal.transforms import PersonalityReward
+from paltorch.robots.tactics import Tactics
 
 
 @dataclass
@@ -35,26 +55,33 @@ class LearnResult:
 def build(
     num_battles: int,
     opponent: str | Sequence[str] = "static",
-    personality: dict[str, str] | None = None,
+    personality: dict[str, str] | dict[str, Sequence[str]] | None = None,
     alpha: float = 0.1,
     gamma: float = 0.9,
     epsilon: float = 0.1,
     seed: int = 0,
     **env_kwargs,
 ) -> tuple[TransformedEnv, EpsilonGreedyPolicy, TabularQLearner]:
-    """The env (with the personality transform), the policy and the learner of one case.
+    """The env (with the personality transform), the policy and the learner of one or more cases.
 
-    ``personality``: role -> personality of team 0 (default ``none``); team 1 is always ``none``.
+    ``personality``: role -> personality of team 0, one name for all battles or one per battle
+    (default ``none``); team 1 is always ``none``. ``env_kwargs`` go to ``BattleEnv`` (e.g.
+    ``battle_ids``, ``tactics``, ``max_round_turns``).
     """
     personality = dict(personality or {})
     for role in personality:
         if role not in ROLES:
             raise ValueError(f"personality keys must be roles {list(ROLES)}, got {role!r}")
-    names = {role: personality.get(role, "none") for role in ROLES}
-    for role, name in names.items():
-        check_personality(role, name)
+    names = {}
+    for role in ROLES:
+        value = personality.get(role, "none")
+        names[role] = [value] * num_battles if isinstance(value, str) else list(value)
+        if len(names[role]) != num_battles:
+            raise ValueError(f"personality[{role!r}] must have {num_battles} entries, got {len(names[role])}")
+        for name in set(names[role]):
+            check_personality(role, name)
     base = BattleEnv(num_battles=num_battles, opponent=opponent, seed=seed, **env_kwargs)
-    table = {role: [[names[role], "none"]] * num_battles for role in ROLES}
+    table = {role: [[name, "none"] for name in names[role]] for role in ROLES}
     env = TransformedEnv(base, PersonalityReward(table, dtype=base.float_dtype))
     tables = QTables(num_battles, 2, base.robots_per_team, dtype=base.float_dtype, device=base.device)
     policy = EpsilonGreedyPolicy(tables, epsilon, seed=seed, battle_ids=base.battle_ids)
@@ -88,3 +115,267 @@ def learn(env: TransformedEnv, policy: EpsilonGreedyPolicy, learner: TabularQLea
         winner[rows, col] = torch.where(done, nxt.get("winner").squeeze(-1), winner[rows, col])
         done_rounds = done_rounds + done.to(torch.int64)
     return LearnResult(team_ed=ed, decided_turn=decided, winner=winner, turns=turns)
+
+
+# ---------------------------------------------------------------------------------------- run(cfg)
+@dataclass
+class CaseSummary:
+    """Where a case's results are and its last-epoch team ED (mean and s.e. over replications)."""
+
+    name: str
+    folder: Path
+    last_epoch_ed: float
+    last_epoch_ed_se: float
+
+
+@dataclass
+class RunResult:
+    """What ``run`` did: the cases, the battle-turns simulated and the wall time of this call."""
+
+    run_dir: Path
+    cases: list[CaseSummary]
+    turns: int
+    seconds: float
+    resumed: bool
+
+    @property
+    def turns_per_second(self) -> float:
+        return self.turns / self.seconds if self.seconds > 0 else float("nan")
+
+
+class RunInterrupted(RuntimeError):
+    """SIGINT / SIGTERM stopped the run after writing a valid checkpoint."""
+
+
+class _StopSignals:
+    """Turns SIGINT / SIGTERM into a flag the loop checks each turn (main thread only)."""
+
+    def __init__(self) -> None:
+        self.signal: int | None = None
+        self._old = {}
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._old[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def _handle(self, signum, frame) -> None:
+        self.signal = signum
+
+    def __exit__(self, *exc) -> None:
+        for sig, handler in self._old.items():
+            signal.signal(sig, handler)
+
+
+def _comparable(cfg: TrainConfig) -> dict:
+    """The part of a config that fixes the numbers (not where or how verbosely it runs)."""
+    d = dataclasses.asdict(cfg)
+    for key in ("resume", "out_dir", "threads", "logger", "run_name", "output_root", "multirun_root"):
+        d.pop(key)
+    return d
+
+
+def _first_difference(a, b, prefix: str = "") -> str:
+    if isinstance(a, dict) and isinstance(b, dict):
+        for key in sorted(set(a) | set(b)):
+            if a.get(key) != b.get(key):
+                return _first_difference(a.get(key), b.get(key), f"{prefix}{key}.")
+    return f"{prefix.rstrip('.')}: {b!r} in the run, {a!r} now"
+
+
+def _run_dir(cfg: TrainConfig) -> tuple[Path, bool]:
+    """The folder to write to and whether to resume from its checkpoint; refuses to overwrite results."""
+    if isinstance(cfg.resume, str) and cfg.resume.lower() not in ("true", "false"):
+        run_dir = Path(cfg.resume)
+        status = read_status(run_dir)
+        if status is None or not (run_dir / CHECKPOINT_FILE).is_file():
+            raise ConfigError(
+                f"resume: {str(run_dir)!r} is not a paltorch run folder (no {RUN_FILE} with a {CHECKPOINT_FILE})"
+            )
+        return run_dir, True
+    resume = cfg.resume is True or (isinstance(cfg.resume, str) and cfg.resume.lower() == "true")
+    run_dir = Path(cfg.out_dir)
+    status = read_status(run_dir)
+    if resume:
+        if status is None or not (run_dir / CHECKPOINT_FILE).is_file():
+            raise ConfigError(
+                f"resume=true: {str(run_dir)!r} holds no run to continue (no {RUN_FILE} with a {CHECKPOINT_FILE}); "
+                "pass resume=<run folder> or the run's hydra.run.dir"
+            )
+        return run_dir, True
+    if status is not None and status.get("status") == "finished":
+        raise ConfigError(
+            f"out_dir {str(run_dir)!r} already holds a finished run; choose another folder (hydra.run.dir=...) "
+            "or seed, or remove it"
+        )
+    if status is not None:
+        raise ConfigError(
+            f"out_dir {str(run_dir)!r} already holds a {status.get('status', 'previous')} run; "
+            "resume=true continues it, or choose another folder (hydra.run.dir=...)"
+        )
+    return run_dir, False
+
+
+def _case_dir(run_dir: Path, batch: CaseBatch, case: CaseSettings) -> Path:
+    return run_dir if len(batch.cases) == 1 else run_dir / case.name
+
+
+def _progress(cfg: TrainConfig, initial: int):
+    from tqdm.auto import tqdm
+
+    return tqdm(
+        total=cfg.experiment.rounds, initial=initial, unit="round", desc="rounds (slowest battle)",
+        disable=not cfg.logger.progress, dynamic_ncols=True, leave=True,
+    )  # fmt: skip
+
+
+def run(cfg: TrainConfig) -> RunResult:
+    """Runs (or resumes) every case of ``cfg`` as one batch and writes the per-case outputs.
+
+    Raises ``ConfigError`` for bad input (before anything is written) and ``RunInterrupted`` after
+    SIGINT / SIGTERM (with a valid checkpoint written).
+    """
+    validate(cfg)
+    run_dir, resuming = _run_dir(cfg)
+    if cfg.threads is not None:
+        torch.set_num_threads(cfg.threads)
+    e = cfg.experiment
+    batch = CaseBatch(cfg.cases(), e.replications)
+    if resuming:
+        state = load_checkpoint(run_dir)
+        if _comparable(cfg) != state["config"]:
+            diff = _first_difference(_comparable(cfg), state["config"])
+            raise ConfigError(f"resume: the run in {str(run_dir)!r} has a different config ({diff})")
+        env, policy, learner, td, rec = (state[k] for k in ("env", "policy", "learner", "td", "recorder"))
+        logged, turns_before = state["logged_rounds"], state["turns"]
+        if read_status(run_dir).get("status") == "finished":
+            return _summaries(run_dir, batch, rec, cfg, 0, 0.0, True)
+    else:
+        run_dir.mkdir(parents=True, exist_ok=True)
+        a = cfg.arena
+        env, policy, learner = build(
+            batch.num_battles, batch.opponents(), batch.personalities(),
+            alpha=cfg.learner.alpha, gamma=cfg.learner.gamma, epsilon=cfg.learner.epsilon, seed=cfg.seed,
+            tactics=Tactics(**dataclasses.asdict(cfg.tactics)), battle_ids=batch.battle_ids(),
+            robots_per_team=a.robots_per_team, width=a.width, height=a.height, gun_cooling_rate=a.gun_cooling_rate,
+            inactivity_time=a.inactivity_time, round_tail_turns=a.round_tail_turns, max_round_turns=a.max_round_turns,
+            dtype=a.dtype, device=a.device, robocode_names=a.robocode_names,
+        )  # fmt: skip
+        rec = RoundRecorder(batch.num_battles, e.rounds, 2, a.robots_per_team, env.base_env.float_dtype, env.device)
+        td = env.reset()
+        logged, turns_before = [0] * len(batch.cases), 0
+    writers = []
+    if cfg.logger.tensorboard:
+        writers = [
+            CaseWriter(_case_dir(run_dir, batch, c), e.epoch_rounds, logged[i]) for i, c in enumerate(batch.cases)
+        ]
+    b = batch.num_battles
+
+    def checkpoint(status: str) -> None:
+        for w in writers:
+            w.flush()
+        now = [w.logged_rounds for w in writers] if writers else logged
+        save_checkpoint(run_dir, {
+            "config": _comparable(cfg), "env": env, "policy": policy, "learner": learner, "td": td,
+            "recorder": rec, "logged_rounds": now, "turns": turns_before + turns,
+        })  # fmt: skip
+        write_json(run_dir / RUN_FILE, {
+            "status": status, "cases": [c.name for c in batch.cases], "replications": e.replications,
+            "rounds": e.rounds, "rounds_done_min": int(rec.done_rounds.min()), "battle_turns": turns_before + turns,
+            "torch_threads": torch.get_num_threads(), "device": str(env.device),
+        })  # fmt: skip
+
+    turns = 0
+    start = last_save = time.monotonic()
+    try:
+        checkpoint("running")
+        bar = _progress(cfg, int(rec.done_rounds.min()))
+        remaining = bool(rec.active.any())
+        with _StopSignals() as stop, torch.no_grad():
+            while remaining:
+                policy(td)
+                rec.count_choices(td)
+                out, td = env.step_and_maybe_reset(td)
+                learner.update(out, rec.active)
+                turns += b
+                if bool(rec.end_rounds(out.get("next")).any()):
+                    remaining = bool(rec.active.any())
+                    for i, w in enumerate(writers):
+                        sl = batch.battles(i)
+                        w.log_rounds(rec.team_ed[sl], rec.decided_turn[sl], rec.winner[sl],
+                                     {r: v[sl] for r, v in rec.actions.items()}, int(rec.done_rounds[sl].min()))  # fmt: skip
+                    slowest = int(rec.done_rounds.min())
+                    if slowest > bar.n:
+                        bar.update(slowest - bar.n)
+                    bar.set_postfix_str(f"{turns / (time.monotonic() - start):,.0f} battle-turns/s", refresh=False)
+                if stop.signal is not None:
+                    checkpoint("interrupted")
+                    raise RunInterrupted(
+                        f"stopped by signal {stop.signal}; checkpoint in {str(run_dir)!r} "
+                        f"({int(rec.done_rounds.min())}/{e.rounds} rounds); resume=true continues it"
+                    )
+                if time.monotonic() - last_save >= 60.0 * cfg.logger.checkpoint_minutes:
+                    checkpoint("running")
+                    last_save = time.monotonic()
+        bar.close()
+        seconds = time.monotonic() - start
+        checkpoint("running")
+        result = _finish(run_dir, batch, rec, learner, writers, cfg, turns, seconds, resuming)
+        checkpoint("finished")
+        return result
+    except RunInterrupted:
+        raise
+    except BaseException:
+        if (run_dir / RUN_FILE).is_file():
+            status = read_status(run_dir) or {}
+            write_json(run_dir / RUN_FILE, {**status, "status": "failed"})
+        raise
+    finally:
+        for w in writers:
+            w.close()
+
+
+def _finish(run_dir, batch, rec, learner, writers, cfg, turns, seconds, resumed) -> RunResult:
+    """Writes every case's result files and its last TensorBoard entries."""
+    e = cfg.experiment
+    for i, case in enumerate(batch.cases):
+        sl = batch.battles(i)
+        qtables = {role: learner.tables.tables[role][sl].detach() for role in ROLES}
+        if writers:
+            w = writers[i]
+            if cfg.logger.qtable_images:
+                w.log_qtables(qtables, e.rounds)
+            m, se = _last_epoch(rec.team_ed[sl, :, 0], e.epoch_rounds)
+            m1, _ = _last_epoch(rec.team_ed[sl, :, 1], e.epoch_rounds)
+            k = e.rounds // e.epoch_rounds * e.epoch_rounds
+            win = float((rec.winner[sl, k - e.epoch_rounds : k] == 1).double().mean())
+            hparams = {**{r: getattr(case, r) for r in ROLES}, "opponent": case.opponent,
+                       **dataclasses.asdict(cfg.learner), "replications": e.replications, "rounds": e.rounds,
+                       "seed": cfg.seed}  # fmt: skip
+            w.log_hparams(
+                hparams,
+                {"hparam/last_epoch_ed": m, "hparam/last_epoch_opponent_ed": m1, "hparam/last_epoch_win_rate": win},
+            )
+            w.flush()
+        info = {
+            **case_info(case), "replications": e.replications, "rounds": e.rounds, "epoch_rounds": e.epoch_rounds,
+            "seed": cfg.seed, "learner": dataclasses.asdict(cfg.learner), "arena": dataclasses.asdict(cfg.arena),
+            "tactics": dataclasses.asdict(cfg.tactics), "battle_turns_of_run": turns, "seconds_of_run": seconds,
+        }  # fmt: skip
+        write_case(_case_dir(run_dir, batch, case), info, rec.rows(sl), qtables)
+    return _summaries(run_dir, batch, rec, cfg, turns, seconds, resumed)
+
+
+def _last_epoch(curve: Tensor, epoch_rounds: int) -> tuple[float, float]:
+    """Mean and s.e. over replications of the last whole epoch of ``curve [reps, rounds]``."""
+    m, se = mean_and_standard_error(epochs(curve, epoch_rounds)[:, -1])
+    return float(m), float(se)
+
+
+def _summaries(run_dir, batch, rec, cfg, turns, seconds, resumed) -> RunResult:
+    cases = []
+    for i, case in enumerate(batch.cases):
+        m, se = _last_epoch(rec.team_ed[batch.battles(i), :, 0], cfg.experiment.epoch_rounds)
+        cases.append(CaseSummary(case.name, _case_dir(run_dir, batch, case), m, se))
+    return RunResult(run_dir, cases, turns, seconds, resumed)

@@ -1,0 +1,131 @@
+"""``scripts/train.py`` and ``scripts/report.py`` end to end, in subprocesses (real Hydra, launchers,
+TensorBoard files): a single run, multiruns (basic, joblib, submitit_local), experiment=paper equal to
+the paper24 sweep, the report on the sweep, and one-line errors for bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from omegaconf import OmegaConf
+
+from paltorch.config_store import register_configs
+from paltorch.training import run
+
+ROOT = Path(__file__).resolve().parents[1]
+TRAIN = [sys.executable, str(ROOT / "scripts" / "train.py")]
+REPORT = [sys.executable, str(ROOT / "scripts" / "report.py")]
+
+
+def sh(cmd: list[str], timeout: float = 600) -> subprocess.CompletedProcess:
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=ROOT)
+
+
+def case_dirs(folder: Path) -> dict[str, Path]:
+    return {p.parent.name: p.parent for p in folder.rglob("case.json")}
+
+
+@pytest.fixture(scope="session")
+def paper24_sweep(tmp_path_factory) -> Path:
+    """``-m +sweep=paper24 debug=fast`` with the joblib launcher (2 workers)."""
+    root = tmp_path_factory.mktemp("multirun")
+    out = sh([*TRAIN, "-m", "+sweep=paper24", "debug=fast", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2",
+              f"multirun_root={root}"], timeout=900)  # fmt: skip
+    assert out.returncode == 0, out.stderr[-3000:]
+    return root / "paper24" / "seed0"
+
+
+@pytest.mark.slow
+def test_paper24_sweep_writes_24_readable_case_folders(paper24_sweep):
+    dirs = case_dirs(paper24_sweep)
+    assert len(dirs) == 24 and "static-C_FN-D_none-G_none" in dirs and "learning-C_none-D_none-G_TS" in dirs
+    assert (paper24_sweep / "multirun.yaml").is_file()
+    status = json.loads((dirs["static-C_FN-D_none-G_none"] / "run.json").read_text())
+    assert status["status"] == "finished" and status["torch_threads"] == 1  # joblib: one torch thread per job
+    assert list(dirs["static-C_FN-D_none-G_none"].glob("events.out.tfevents.*"))
+
+
+@pytest.mark.slow
+def test_experiment_paper_equals_the_sweep(paper24_sweep, tmp_path):
+    out = sh([*TRAIN, "experiment=paper", "debug=fast", f"output_root={tmp_path}"])
+    assert out.returncode == 0, out.stderr[-3000:]
+    batched = case_dirs(tmp_path / "paper" / "seed0")
+    separate = case_dirs(paper24_sweep)
+    assert sorted(batched) == sorted(separate)
+    for name, folder in batched.items():
+        a, b = np.load(folder / "metrics.npz"), np.load(separate[name] / "metrics.npz")
+        for key in a.files:
+            assert np.array_equal(a[key], b[key]), (name, key)
+        qa, qb = torch.load(folder / "qtables.pt"), torch.load(separate[name] / "qtables.pt")
+        assert all(torch.equal(qa[k], qb[k]) for k in qa), name
+
+
+@pytest.mark.slow
+def test_report_on_the_sweep(paper24_sweep, tmp_path):
+    out = sh([*REPORT, str(paper24_sweep), "--out", str(tmp_path)])
+    assert out.returncode == 0, out.stderr
+    for k in range(4, 10):
+        png = tmp_path / f"fig{k}.png"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+    text = (tmp_path / "report.md").read_text()
+    assert "ANOVA" in text and "Welch" in text and "static-C_FN-D_none-G_none" in text
+
+
+def test_single_run_and_tensorboard_files(tmp_path):
+    out = sh([*TRAIN, "debug=fast", "commander=FN", f"hydra.run.dir={tmp_path}"])
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert "static-C_FN-D_none-G_none: last-epoch team ED" in out.stdout
+    for name in ("case.json", "metrics.npz", "qtables.pt", "checkpoint.pt", "run.json", ".hydra/config.yaml"):
+        assert (tmp_path / name).exists(), name
+    assert len(list(tmp_path.glob("events.out.tfevents.*"))) == 2  # curves + the hparams session
+
+
+@pytest.mark.parametrize("launcher", ["basic", "submitit_local"])
+def test_multirun(tmp_path, launcher):
+    extra = ["hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10"] if launcher != "basic" else []
+    out = sh([*TRAIN, "-m", "debug=fast", "commander=FN,TS", "opponent=learning", f"multirun_root={tmp_path}", *extra])
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert sorted(case_dirs(tmp_path)) == ["learning-C_FN-D_none-G_none", "learning-C_TS-D_none-G_none"]
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["commander=XX"], "error: commander=XX: allowed values are FN, FS, TN, TS, none"),
+        (["rounds=0"], "error: rounds is not a config key; did you mean experiment.rounds?"),
+        (["experiment.rounds=0"], "error: experiment.rounds must be an integer >= 1, got 0"),
+        (["experiment.epoch_rounds=9"], "error: experiment.epoch_rounds must be <= experiment.rounds (4), got 9"),
+        (["resume=/nonexistent/run"], "error: resume: '/nonexistent/run' is not a paltorch run folder"),
+    ],
+)
+def test_bad_input_is_one_line(tmp_path, args, message):
+    out = sh([*TRAIN, "debug=fast", f"hydra.run.dir={tmp_path / 'run'}", *args])
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(message), out.stderr
+    assert not (tmp_path / "run" / "metrics.npz").exists()
+
+
+def test_report_on_an_empty_folder_is_one_line(tmp_path):
+    out = sh([*REPORT, str(tmp_path)])
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1 and str(tmp_path) in out.stderr
+
+
+@pytest.mark.parametrize("experiment", ["study1", "study2", "future_work"])
+def test_every_experiment_runs_with_debug_fast(tmp_path, experiment):
+    register_configs()
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("config", overrides=[f"experiment={experiment}", "debug=fast", f"out_dir={tmp_path}",
+                                           "experiment.replications=1", "experiment.rounds=2", "logger.qtable_images=false"])  # fmt: skip
+    result = run(OmegaConf.to_object(cfg))
+    assert len(result.cases) == {"study1": 12, "study2": 12, "future_work": 16}[experiment]
+    assert len(case_dirs(tmp_path)) == len(result.cases)

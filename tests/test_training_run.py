@@ -1,0 +1,184 @@
+"""``paltorch.training.run``: result files, batched = separate, resume = uninterrupted, refusals."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+from paltorch.config import ConfigError, TrainConfig
+from paltorch.outputs import load_checkpoint, read_status
+from paltorch.training import RunInterrupted, run
+
+SMALL = {
+    "experiment": {"replications": 2, "rounds": 6, "epoch_rounds": 2},
+    "arena": {"max_round_turns": 40},
+    "logger": {"progress": False, "qtable_images": False},
+}
+
+
+def config(out: Path, **extra) -> TrainConfig:
+    values = {**SMALL, "out_dir": str(out)}
+    for key, value in extra.items():
+        values[key] = {**values.get(key, {}), **value} if isinstance(value, dict) else value
+    return TrainConfig.from_dict(values)
+
+
+def results(folder: Path) -> dict:
+    m = np.load(folder / "metrics.npz")
+    out = {k: m[k] for k in m.files}
+    out.update({f"q_{k}": v.numpy() for k, v in torch.load(folder / "qtables.pt").items()})
+    return out
+
+
+def assert_same(a: dict, b: dict) -> None:
+    assert sorted(a) == sorted(b)
+    for key in a:
+        assert np.array_equal(a[key], b[key]), key
+
+
+def ed_curve(folder: Path) -> list[tuple[int, float]]:
+    acc = EventAccumulator(str(folder), size_guidance={"scalars": 0})
+    acc.Reload()
+    return [(e.step, e.value) for e in acc.Scalars("ed/team")]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory) -> Path:
+    """An uninterrupted run of the small learning-opponent case."""
+    out = tmp_path_factory.mktemp("reference")
+    result = run(config(out, opponent={"name": "learning"}, commander={"name": "FN"}))
+    assert result.turns > 0 and not result.resumed
+    return out
+
+
+def test_result_files(reference):
+    rows = results(reference)
+    assert rows["team_ed"].shape == (12, 2) and rows["robot_ed"].shape == (12, 10)
+    assert rows["q_commander"].shape == (2, 2, 5, 72, 4) and rows["actions_driver"].shape == (12, 2, 5)
+    assert (rows["decided_turn"] >= 1).all() and (rows["decided_turn"] <= 40).all()
+    assert rows["actions_gunner"][:, 1].sum() > 0  # the learning opponent chooses too
+    assert read_status(reference)["status"] == "finished"
+    info = (reference / "case.json").read_text()
+    assert '"name": "learning-C_FN-D_none-G_none"' in info and '"table6_case": 16' in info
+    steps = [s for s, _ in ed_curve(reference)]
+    assert steps == [1, 2, 3, 4, 5, 6]
+
+
+def test_a_finished_run_is_never_overwritten(reference):
+    with pytest.raises(ConfigError, match="already holds a finished run"):
+        run(config(reference, opponent={"name": "learning"}, commander={"name": "FN"}))
+    again = run(config(reference, opponent={"name": "learning"}, commander={"name": "FN"}, resume=True))
+    assert again.turns == 0 and again.resumed
+
+
+def test_resume_checks_the_folder_and_the_config(tmp_path, reference):
+    with pytest.raises(ConfigError, match="is not a paltorch run folder"):
+        run(config(tmp_path / "x", resume=str(tmp_path)))
+    with pytest.raises(ConfigError, match="holds no run to continue"):
+        run(config(tmp_path / "y", resume=True))
+    with pytest.raises(ConfigError, match=r"different config \(commander.name"):
+        run(config(reference, opponent={"name": "learning"}, commander={"name": "TS"}, resume=True))
+
+
+def _signal_when(folder: Path, rounds: int, sig: int) -> threading.Thread:
+    """Sends ``sig`` to this process once the run has finished ``rounds`` rounds (run.json)."""
+
+    def watch():
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            status = read_status(folder)
+            if status and status.get("rounds_done_min", 0) >= rounds:
+                os.kill(os.getpid(), sig)
+                return
+            time.sleep(0.02)
+
+    thread = threading.Thread(target=watch, daemon=True)
+    thread.start()
+    return thread
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_interrupt_then_resume_equals_uninterrupted(tmp_path, reference, sig):
+    extra = {"opponent": {"name": "learning"}, "commander": {"name": "FN"}, "logger": {"checkpoint_minutes": 0.0005}}
+    watcher = _signal_when(tmp_path, 2, sig)
+    with pytest.raises(RunInterrupted, match="resume=true continues it"):
+        run(config(tmp_path, **extra))
+    watcher.join()
+    status = read_status(tmp_path)
+    assert status["status"] == "interrupted" and 2 <= status["rounds_done_min"] < 6
+    assert not (tmp_path / "metrics.npz").exists() and not (tmp_path / "case.json").exists()
+    result = run(config(tmp_path, resume=True, **extra))
+    assert result.resumed
+    assert_same(results(tmp_path), results(reference))
+    assert ed_curve(tmp_path) == ed_curve(reference)
+
+
+def test_killed_run_resumes_from_its_last_checkpoint(tmp_path, reference):
+    """SIGKILL (no clean stop): no results, a loadable checkpoint, and resume gives the same numbers."""
+    root = str(Path(__file__).resolve().parents[1])
+    code = (
+        f"import sys, pathlib; sys.path.insert(0, {root!r}); from tests.test_training_run import config; "
+        "from paltorch.training import run; "
+        f"run(config(pathlib.Path({str(tmp_path)!r}), opponent={{'name': 'learning'}}, commander={{'name': 'FN'}}, "
+        "logger={'checkpoint_minutes': 0.0005}))"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code])
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        status = read_status(tmp_path)
+        if status and status.get("rounds_done_min", 0) >= 2:
+            break
+        time.sleep(0.02)
+    proc.kill()
+    proc.wait()
+    assert read_status(tmp_path)["status"] == "running"
+    assert not (tmp_path / "metrics.npz").exists() and not (tmp_path / "case.json").exists()
+    assert load_checkpoint(tmp_path)["recorder"].done_rounds.min() >= 1
+    extra = {"opponent": {"name": "learning"}, "commander": {"name": "FN"}}
+    run(config(tmp_path, resume=True, **extra))
+    assert_same(results(tmp_path), results(reference))
+    assert ed_curve(tmp_path) == ed_curve(reference)
+
+
+def test_batched_equals_separate(tmp_path):
+    """Three cases in one batch (2 threads) give exactly the numbers of three separate runs (1 thread)."""
+    cases = [
+        {"opponent": "static", "commander": "FN"},
+        {"opponent": "learning", "gunner": "TS"},
+        {"opponent": "static", "driver": "TN"},
+    ]
+    old = torch.get_num_threads()
+    try:
+        batched = run(config(tmp_path / "batch", threads=2, experiment={"cases": cases, "name": "three"}))
+        names = [c.name for c in batched.cases]
+        for i, case in enumerate(cases):
+            folder = tmp_path / "alone" / str(i)
+            roles = {k: {"name": v} for k, v in case.items() if k != "opponent"}
+            alone = run(config(folder, threads=1, opponent={"name": case["opponent"]}, **roles))
+            name = alone.cases[0].name
+            assert name in names
+            assert_same(results(folder), results(tmp_path / "batch" / name))
+    finally:
+        torch.set_num_threads(old)
+
+
+def test_bad_values_name_the_key(tmp_path):
+    with pytest.raises(ConfigError, match=r"experiment.rounds must be an integer >= 1, got 0"):
+        run(config(tmp_path, experiment={"rounds": 0}))
+    with pytest.raises(ConfigError, match=r"experiment.epoch_rounds must be <= experiment.rounds \(6\), got 7"):
+        run(config(tmp_path, experiment={"epoch_rounds": 7}))
+    with pytest.raises(ConfigError, match=r"commander must be one of \['none', 'TS', 'TN', 'FS', 'FN'\], got 'XX'"):
+        run(config(tmp_path, commander={"name": "XX"}))
+    with pytest.raises(ConfigError, match="commander=FN has no effect with experiment=paper"):
+        run(config(tmp_path, commander={"name": "FN"}, experiment={"name": "paper", "cases": [{"opponent": "static"}]}))
+    assert not any(tmp_path.iterdir())  # nothing written
