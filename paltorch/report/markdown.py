@@ -1,0 +1,140 @@
+"""Writes report.md from the report document (analysis + figures + findings)."""
+
+from __future__ import annotations
+
+from paltorch.report.findings import DECISION_RULES
+from paltorch.report.fmt import p_value, pct, plural, pm, signed, stat
+from paltorch.report.paper import FIGURES, PERSONALITIES, STUDY_OPPONENT
+
+
+def render(doc: dict) -> str:
+    """The whole report as Markdown."""
+    parts = [_header(doc), _case_table(doc), _figures(doc), _groups(doc), _trends(doc), _findings(doc)]
+    return "\n\n".join(parts) + "\n"
+
+
+def _header(doc: dict) -> str:
+    s = doc["sweep"]
+    lines = [
+        "# Sweep report",
+        "",
+        f"Sweep: `{s['path']}`, {s['n_cases']} cases; replications per case: {_set(s['replications'])}; "
+        f"rounds per replication: {_set(s['rounds'])}; epoch: {_set(s['epoch_rounds'])} rounds (whole epochs only, "
+        "the rest of the rounds dropped). ED = energy derivative (energy/turn) of team 0, the PAL team under test, "
+        "unless marked opponent; ± is the standard error over replications.",
+    ]
+    learners = "; ".join(", ".join(f"{k} {v}" for k, v in learner.items()) for learner in s["learner"] if learner)
+    if learners:
+        lines[-1] += f" Learner: {learners}."
+    for path in s["skipped"]:
+        lines.append(f"- skipped incomplete case folder `{path}` (case.json without metrics.npz)")
+    for msg in s["duplicates"]:
+        lines.append(f"- {msg}")
+    return "\n".join(lines)
+
+
+def _case_table(doc: dict) -> str:
+    lines = [
+        "## Cases",
+        "",
+        "| Case | Table 6 | Opponent | Commander | Driver | Gunner | Reps | Team ED, last epoch "
+        "| Opponent ED, last epoch | Win rate, last epoch | Mean round length (turns) |",
+        "|---|---:|---|---|---|---|---:|---:|---:|---:|---:|",
+    ]
+    for r in doc["cases"]:
+        lines.append(
+            f"| {r['name']} | {r['table6_case'] or '-'} | {r['opponent']} | {r['commander']} | {r['driver']} "
+            f"| {r['gunner']} | {r['replications']} | {pm(r['team_ed_last'], r['team_ed_last_se'])} "
+            f"| {pm(r['opponent_ed_last'], r['opponent_ed_last_se'])} | {pct(r['win_rate_last'])} "
+            f"| {r['mean_round_length']:.1f} |"
+        )
+    return "\n".join(lines)
+
+
+def _figures(doc: dict) -> str:
+    lines = ["## Figures 4-9", ""]
+    for spec in FIGURES:
+        g, title = doc["groups"][spec.key], f"Figure {spec.number}: Study {spec.study}, {spec.role}"
+        missing = ", ".join(
+            f"case {m['table6_case']} ({STUDY_OPPONENT[spec.study]}, {spec.role} {m['personality']})"
+            for m in g["missing"]
+        )
+        if doc["figures"][spec.key] is None:
+            lines.append(f"- {title}: not drawn, its cases are missing from the sweep: {missing}.")
+            continue
+        lines.append(f"- {title}: `{doc['figures'][spec.key]}`" + (f"; missing: {missing}." if missing else ""))
+    lines.append("")
+    lines += [f"![Figure {spec.number}]({doc['figures'][spec.key]})" for spec in FIGURES if doc["figures"][spec.key]]
+    return "\n".join(lines)
+
+
+def _groups(doc: dict) -> str:
+    lines = [
+        "## Tests per study and role",
+        "",
+        "On the per-replication mean ED of the last whole epoch. Welch p is given two-sided and one-sided "
+        "(H1: first > second).",
+    ]
+    for spec in FIGURES:
+        g = doc["groups"][spec.key]
+        lines += ["", f"### Figure {spec.number}: Study {spec.study} ({STUDY_OPPONENT[spec.study]}), {spec.role}", ""]
+        lines += ["| Personality | Case | Table 6 | n | Last-epoch ED |", "|---|---|---:|---:|---:|"]
+        absent = {m["personality"]: m["table6_case"] for m in g["missing"]}
+        for p in PERSONALITIES:
+            m = g["members"].get(p)
+            lines.append(
+                f"| {p} | {m['case']} | {m['table6_case'] or '-'} | {m['n']} | {pm(m['mean'], m['se'])} |"
+                if m
+                else f"| {p} | missing | {absent[p]} | 0 | - |"
+            )
+        lines.append("")
+        a = g["anova"]
+        lines.append(
+            f"- One-way ANOVA: F({a['df_between']}, {a['df_within']}) = {stat(a['f'], '.3f')}, "
+            f"p = {p_value(a['p'])}, eta^2 = {a['eta_squared']:.3f}"
+            if a
+            else f"- One-way ANOVA: not computable ({g['reason']})"
+        )
+        for pair in [g["welch_fn_ts"], *g["close_pairs"]]:
+            lines.append(_welch_line(pair, g["reason"]))
+    return "\n".join(lines)
+
+
+def _welch_line(pair: dict, reason: str | None) -> str:
+    t, name = pair["test"], f"Welch t-test {pair['a']} vs {pair['b']}"
+    if t is None:
+        return f"- {name}: not computable ({reason or 'no spread'})"
+    return (
+        f"- {name}: t = {t['t']:.3f}, df = {t['df']:.2f}, p = {p_value(t['p_two_sided'])} (two-sided), "
+        f"{p_value(t['p_greater'])} (one-sided, {pair['a']} > {pair['b']}); mean difference "
+        f"{signed(t['mean_difference'])}, Cohen's d = {t['cohen_d']:.2f}"
+    )
+
+
+def _trends(doc: dict) -> str:
+    lines = ["## Trends over the battle (study notes)", ""]
+    for study, tr in doc["trends"].items():
+        t = tr["test"]
+        if t is None:
+            lines.append(f"- Study {study}: not computable ({tr['reason']})")
+            continue
+        lines.append(
+            f"- Study {study}: first-epoch ED {signed(tr['first_epoch_mean'])}, last-epoch "
+            f"{signed(tr['last_epoch_mean'])}, change {signed(t['mean_difference'])}; paired t-test "
+            f"(one-sided, {tr['alternative']}) t({t['df']}) = {t['t']:.3f}, p = {p_value(t['p'])}, "
+            f"{t['n']} replications from {plural(tr['n_cases_used'], 'case')}"
+            + (f"; cases missing: {', '.join(map(str, tr['missing_cases']))}" if tr["missing_cases"] else "")
+        )
+    return "\n".join(lines)
+
+
+def _findings(doc: dict) -> str:
+    lines = ["## Findings", "", "Decision rules:", ""]
+    lines += [f"- {rule}" for rule in DECISION_RULES]
+    lines.append("")
+    lines += [f"- **{f['key']}: {f['verdict']}.** {f['sentence']}" for f in doc["findings"]]
+    return "\n".join(lines)
+
+
+def _set(values: list) -> str:
+    return ", ".join(str(v) for v in values) if values else "-"
