@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import signal
+import sys
 import threading
 import time
 from collections.abc import Sequence
@@ -197,13 +198,11 @@ def _run_dir(cfg: TrainConfig) -> tuple[Path, bool]:
     resume = cfg.resume is True or (isinstance(cfg.resume, str) and cfg.resume.lower() == "true")
     run_dir = Path(cfg.out_dir)
     status = read_status(run_dir)
-    if resume:
-        if status is None or not (run_dir / CHECKPOINT_FILE).is_file():
-            raise ConfigError(
-                f"resume=true: {str(run_dir)!r} holds no run to continue (no {RUN_FILE} with a {CHECKPOINT_FILE}); "
-                "pass resume=<run folder> or the run's hydra.run.dir"
-            )
+    if resume and status is not None and (run_dir / CHECKPOINT_FILE).is_file():
         return run_dir, True
+    if resume and status is None:  # nothing there yet (e.g. a sweep job that never started): start it
+        print(f"resume=true: nothing to continue in {str(run_dir)!r}; starting a new run there", file=sys.stderr)
+        return run_dir, False
     if status is not None and status.get("status") == "finished":
         raise ConfigError(
             f"out_dir {str(run_dir)!r} already holds a finished run; choose another folder (hydra.run.dir=...) "
@@ -284,6 +283,7 @@ def run(cfg: TrainConfig) -> RunResult:
             "status": status, "cases": [c.name for c in batch.cases], "replications": e.replications,
             "rounds": e.rounds, "rounds_done_min": int(rec.done_rounds.min()), "battle_turns": turns_before + turns,
             "torch_threads": torch.get_num_threads(), "device": str(env.device),
+            "battle_turns_this_call": turns, "loop_seconds_this_call": round(time.monotonic() - start, 3),
         })  # fmt: skip
 
     turns = 0

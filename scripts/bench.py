@@ -6,9 +6,11 @@
 Rows: ``part`` (arena: the engine alone with random commands for 10 robots; env: a full
 ``BattleEnv`` step against the static opponent with a random policy, actions drawn outside the
 timed region's env call but inside the loop; train: the full PAL training step, env +
-``PersonalityReward`` + epsilon-greedy policy + in-place Q update + the round metric), ``B`` battles,
+``PersonalityReward`` + epsilon-greedy policy + in-place Q update + the round metric; paper: the
+loop of ``experiment=paper``, the 24 cases of Table 6 in one batch), ``B`` battles,
 ``threads`` torch threads, ``device``. Each row is the median of ``--repeats`` timed runs of
-``--turns`` turns after a warm-up; a battle-turn is one turn of one battle.
+``--turns`` turns after a warm-up (train and paper: 300 turns, so that rounds are under way as in a
+real run); a battle-turn is one turn of one battle.
 """
 
 from __future__ import annotations
@@ -26,8 +28,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from paltorch.arena import Arena, ArenaConfig, Commands  # noqa: E402
 
-PARTS = ("arena", "env", "train")
-DEFAULT_SIZES_BY_PART = {"arena": (1, 25, 600, 4096), "env": (1, 25, 600), "train": (1, 25, 600)}
+PARTS = ("arena", "env", "train", "paper")
+DEFAULT_SIZES_BY_PART = {"arena": (1, 25, 600, 4096), "env": (1, 25, 600), "train": (1, 25, 600), "paper": (24, 600)}
 _POOL = 32  # distinct random command sets, cycled (their generation is not timed)
 
 
@@ -52,15 +54,18 @@ def random_commands(b: int, n: int, generator: torch.Generator, device: str, dty
     return pool
 
 
-def _timed(run, b: int, turns: int, repeats: int, device: str) -> list[float]:
-    """Battle-turns/s of ``repeats`` timed calls ``run(turns)`` after a warm-up."""
+WARMUP_TURNS = 300  # play this long before timing: bullets in flight, robots lost, as in a real round
+
+
+def _timed(run, b: int, turns: int, repeats: int, device: str, warmup: int | None = None) -> list[float]:
+    """Battle-turns/s of ``repeats`` timed calls ``run(turns)`` after ``warmup`` turns."""
 
     def once(k: int) -> None:
         run(k)
         if device != "cpu":
             torch.cuda.synchronize()
 
-    once(max(5, turns // 5))  # warm-up
+    once(max(5, turns // 5) if warmup is None else warmup)
     rates = []
     for _ in range(repeats):
         t0 = time.perf_counter()
@@ -69,7 +74,9 @@ def _timed(run, b: int, turns: int, repeats: int, device: str) -> list[float]:
     return rates
 
 
-def bench_arena(b: int, turns: int, repeats: int, device: str, dtype: str = "float64") -> list[float]:
+def bench_arena(
+    b: int, turns: int, repeats: int, device: str, dtype: str = "float64", warmup: int = WARMUP_TURNS
+) -> list[float]:
     """Battle-turns/s of ``Arena.step`` (rounds restart as they end), one value per repeat."""
     arena = Arena(ArenaConfig(num_battles=b, device=device, dtype=dtype, seed=1))
     state = arena.reset()
@@ -85,7 +92,9 @@ def bench_arena(b: int, turns: int, repeats: int, device: str, dtype: str = "flo
     return _timed(run, b, turns, repeats, device)
 
 
-def bench_env(b: int, turns: int, repeats: int, device: str, dtype: str = "float64") -> list[float]:
+def bench_env(
+    b: int, turns: int, repeats: int, device: str, dtype: str = "float64", warmup: int = WARMUP_TURNS
+) -> list[float]:
     """Battle-turns/s of ``BattleEnv.step_and_maybe_reset`` with uniformly random actions."""
     from paltorch.envs import BattleEnv
     from paltorch.robots.programs import NUM_ACTIONS, ROLES
@@ -106,7 +115,9 @@ def bench_env(b: int, turns: int, repeats: int, device: str, dtype: str = "float
     return _timed(run, b, turns, repeats, device)
 
 
-def bench_train(b: int, turns: int, repeats: int, device: str, dtype: str = "float64") -> list[float]:
+def bench_train(
+    b: int, turns: int, repeats: int, device: str, dtype: str = "float64", warmup: int = WARMUP_TURNS
+) -> list[float]:
     """Battle-turns/s of the full training step: env + PersonalityReward + policy + in-place update +
     the round metric (team ED of finished rounds), as in ``paltorch.training.learn``."""
     from paltorch.metrics.energy_derivative import team_ed
@@ -125,10 +136,44 @@ def bench_train(b: int, turns: int, repeats: int, device: str, dtype: str = "flo
             nxt = out.get("next")
             ed_sum = ed_sum + torch.where(nxt.get("done"), team_ed(nxt.get("robots")), 0.0)
 
-    return _timed(run, b, turns, repeats, device)
+    return _timed(run, b, turns, repeats, device, warmup)
 
 
-BENCHES = {"arena": bench_arena, "env": bench_env, "train": bench_train}
+def bench_paper(
+    b: int, turns: int, repeats: int, device: str, dtype: str = "float64", warmup: int = WARMUP_TURNS
+) -> list[float]:
+    """Battle-turns/s of ``experiment=paper``'s loop (``paltorch.training.run`` without its files):
+    the 24 cases of Table 6 (half of them against the learning opponent) x ``B / 24`` replications."""
+    from paltorch.cases import CaseBatch
+    from paltorch.config import OPPONENTS, CaseSettings
+    from paltorch.metrics.rounds import RoundRecorder
+    from paltorch.training import build
+
+    cases = [
+        CaseSettings(o, **{role: name})
+        for o in OPPONENTS
+        for role in ("commander", "gunner", "driver")
+        for name in ("TS", "TN", "FS", "FN")
+    ]
+    batch = CaseBatch(cases, b // 24)
+    env, policy, learner = build(b, batch.opponents(), batch.personalities(), seed=1,
+                                 battle_ids=batch.battle_ids(), device=device, dtype=dtype)  # fmt: skip
+    rec = RoundRecorder(b, 1500, 2, 5, env.base_env.float_dtype, env.device)
+    td = env.reset()
+
+    def run(k: int):
+        nonlocal td
+        for _ in range(k):
+            policy(td)
+            rec.count_choices(td)
+            out, td = env.step_and_maybe_reset(td)
+            learner.update(out, rec.active)
+            rec.end_rounds(out.get("next"))
+
+    return _timed(run, b, turns, repeats, device, warmup)
+
+
+BENCHES = {"arena": bench_arena, "env": bench_env, "train": bench_train, "paper": bench_paper}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -141,6 +186,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--device", default="cpu")
     p.add_argument("--dtype", default="float64", choices=("float64", "float32"))
     p.add_argument("--turns", type=int, default=200, help="turns per timed run")
+    p.add_argument("--warmup", type=int, default=WARMUP_TURNS, help="turns played before timing (train, paper)")
     p.add_argument("--repeats", type=int, default=5, help="timed runs per row (the median is reported)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     args = p.parse_args(argv)
@@ -158,8 +204,11 @@ def main(argv: list[str] | None = None) -> int:
         for th in threads:
             torch.set_num_threads(th)
             for b in sizes or DEFAULT_SIZES_BY_PART[part]:
+                if part == "paper" and b % 24:
+                    print(f"skipped: paper B={b} (B must be a multiple of the 24 cases)", file=sys.stderr)
+                    continue
                 turns = max(20, min(args.turns, 200_000 // b)) if b > 600 else args.turns
-                rates = BENCHES[part](b, turns, args.repeats, args.device, args.dtype)
+                rates = BENCHES[part](b, turns, args.repeats, args.device, args.dtype, args.warmup)
                 rows.append({
                     "part": part, "B": b, "threads": th, "device": args.device, "dtype": args.dtype,
                     "battle_turns_per_s": statistics.median(rates), "turns": turns, "repeats": args.repeats,

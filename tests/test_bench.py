@@ -27,11 +27,21 @@ def test_bench_json_rows():
 def test_bench_env_and_train_parts_run():
     out = subprocess.run(
         [sys.executable, "scripts/bench.py", "--parts", "env,train", "--sizes", "2", "--threads", "1",
-         "--turns", "5", "--repeats", "1", "--json"],
+         "--turns", "5", "--repeats", "1", "--warmup", "5", "--json"],
         cwd=ROOT, capture_output=True, text=True, check=True,
     )  # fmt: skip
     rows = json.loads(out.stdout)["rows"]
     assert [r["part"] for r in rows] == ["env", "train"] and all(r["battle_turns_per_s"] > 0 for r in rows)
+
+
+def test_bench_paper_part_runs_the_24_cases():
+    out = subprocess.run(
+        [sys.executable, "scripts/bench.py", "--parts", "paper", "--sizes", "24", "--threads", "1",
+         "--turns", "3", "--repeats", "1", "--warmup", "2", "--json"],
+        cwd=ROOT, capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    rows = json.loads(out.stdout)["rows"]
+    assert [(r["part"], r["B"]) for r in rows] == [("paper", 24)] and rows[0]["battle_turns_per_s"] > 0
 
 
 def test_bench_rejects_unknown_part():

@@ -84,8 +84,8 @@ def test_a_finished_run_is_never_overwritten(reference):
 def test_resume_checks_the_folder_and_the_config(tmp_path, reference):
     with pytest.raises(ConfigError, match="is not a paltorch run folder"):
         run(config(tmp_path / "x", resume=str(tmp_path)))
-    with pytest.raises(ConfigError, match="holds no run to continue"):
-        run(config(tmp_path / "y", resume=True))
+    fresh = run(config(tmp_path / "y", resume=True))  # nothing to continue (a sweep job never started): starts
+    assert not fresh.resumed and read_status(tmp_path / "y")["status"] == "finished"
     with pytest.raises(ConfigError, match=r"different config \(commander.name"):
         run(config(reference, opponent={"name": "learning"}, commander={"name": "TS"}, resume=True))
 
