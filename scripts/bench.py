@@ -2,13 +2,15 @@
 
     python scripts/bench.py                       # every part and size, 1 and 2 torch threads
     python scripts/bench.py --parts arena --sizes 600 --threads 1 --json
+    python scripts/bench.py --parts arena --sizes 1,25 --threads 1 --backend torch,pymunk
 
 Rows: ``part`` (arena: the engine alone with random commands for 10 robots; env: a full
 ``BattleEnv`` step against the static opponent with a random policy, actions drawn outside the
 timed region's env call but inside the loop; train: the full PAL training step, env +
 ``PersonalityReward`` + epsilon-greedy policy + in-place Q update + the round metric; paper: the
 loop of ``experiment=paper``, the 24 cases of Table 6 in one batch), ``B`` battles,
-``threads`` torch threads, ``device``. Each row is the median of ``--repeats`` timed runs of
+``threads`` torch threads, ``device``, ``backend`` (the arena's geometry: ``torch``, or ``pymunk``,
+the reference of ``paltorch/arena/pymunk_backend.py``; arena and env parts only). Each row is the median of ``--repeats`` timed runs of
 ``--turns`` turns after a warm-up (train and paper: 300 turns, so that rounds are under way as in a
 real run); a battle-turn is one turn of one battle.
 """
@@ -27,8 +29,10 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from paltorch.arena import Arena, ArenaConfig, Commands  # noqa: E402
+from paltorch.arena.config import BACKENDS  # noqa: E402
 
 PARTS = ("arena", "env", "train", "paper")
+BACKEND_PARTS = ("arena", "env")  # parts that take --backend; the others run the torch geometry
 DEFAULT_SIZES_BY_PART = {"arena": (1, 25, 600, 4096), "env": (1, 25, 600), "train": (1, 25, 600), "paper": (24, 600)}
 _POOL = 32  # distinct random command sets, cycled (their generation is not timed)
 
@@ -75,10 +79,16 @@ def _timed(run, b: int, turns: int, repeats: int, device: str, warmup: int | Non
 
 
 def bench_arena(
-    b: int, turns: int, repeats: int, device: str, dtype: str = "float64", warmup: int = WARMUP_TURNS
+    b: int,
+    turns: int,
+    repeats: int,
+    device: str,
+    dtype: str = "float64",
+    warmup: int = WARMUP_TURNS,
+    backend: str = "torch",
 ) -> list[float]:
     """Battle-turns/s of ``Arena.step`` (rounds restart as they end), one value per repeat."""
-    arena = Arena(ArenaConfig(num_battles=b, device=device, dtype=dtype, seed=1))
+    arena = Arena(ArenaConfig(num_battles=b, device=device, dtype=dtype, seed=1, backend=backend))
     state = arena.reset()
     pool = random_commands(b, 10, torch.Generator().manual_seed(0), device, arena.dtype)
 
@@ -93,13 +103,19 @@ def bench_arena(
 
 
 def bench_env(
-    b: int, turns: int, repeats: int, device: str, dtype: str = "float64", warmup: int = WARMUP_TURNS
+    b: int,
+    turns: int,
+    repeats: int,
+    device: str,
+    dtype: str = "float64",
+    warmup: int = WARMUP_TURNS,
+    backend: str = "torch",
 ) -> list[float]:
     """Battle-turns/s of ``BattleEnv.step_and_maybe_reset`` with uniformly random actions."""
     from paltorch.envs import BattleEnv
     from paltorch.robots.programs import NUM_ACTIONS, ROLES
 
-    env = BattleEnv(num_battles=b, opponent="static", device=device, dtype=dtype, seed=1)
+    env = BattleEnv(num_battles=b, opponent="static", device=device, dtype=dtype, seed=1, backend=backend)
     g = torch.Generator(device=device).manual_seed(0)
     td = env.reset()
 
@@ -189,11 +205,18 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--warmup", type=int, default=WARMUP_TURNS, help="turns played before timing (train, paper)")
     p.add_argument("--repeats", type=int, default=5, help="timed runs per row (the median is reported)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    p.add_argument(
+        "--backend", default="torch", help=f"comma list of arena geometry backends {BACKENDS} (arena and env parts)"
+    )
     args = p.parse_args(argv)
     parts = [s for s in args.parts.split(",") if s]
     for part in parts:
         if part not in PARTS:
             p.error(f"--parts: unknown part {part!r} (allowed: {', '.join(PARTS)})")
+    backends = [s for s in args.backend.split(",") if s]
+    for backend in backends:
+        if backend not in BACKENDS:
+            p.error(f"--backend: unknown backend {backend!r} (allowed: {', '.join(BACKENDS)})")
     try:
         sizes = [int(s) for s in args.sizes.split(",") if s] or None
         threads = [int(s) for s in args.threads.split(",") if s]
@@ -201,24 +224,31 @@ def main(argv: list[str] | None = None) -> int:
         p.error("--sizes and --threads take comma lists of integers")
     rows = []
     for part in parts:
-        for th in threads:
-            torch.set_num_threads(th)
-            for b in sizes or DEFAULT_SIZES_BY_PART[part]:
-                if part == "paper" and b % 24:
-                    print(f"skipped: paper B={b} (B must be a multiple of the 24 cases)", file=sys.stderr)
-                    continue
-                turns = max(20, min(args.turns, 200_000 // b)) if b > 600 else args.turns
-                rates = BENCHES[part](b, turns, args.repeats, args.device, args.dtype, args.warmup)
-                rows.append({
-                    "part": part, "B": b, "threads": th, "device": args.device, "dtype": args.dtype,
-                    "battle_turns_per_s": statistics.median(rates), "turns": turns, "repeats": args.repeats,
-                })  # fmt: skip
-                if not args.json:
-                    r = rows[-1]
-                    print(
-                        f"{part:6s} B={b:<5d} threads={th} {args.device} {args.dtype}: {r['battle_turns_per_s']:>12,.0f} battle-turns/s",
-                        flush=True,
-                    )
+        part_backends = backends if part in BACKEND_PARTS else ["torch"]
+        if part not in BACKEND_PARTS and backends != ["torch"]:
+            print(f"note: part {part} runs the torch backend only", file=sys.stderr)
+        for backend in part_backends:
+            for th in threads:
+                torch.set_num_threads(th)
+                for b in sizes or DEFAULT_SIZES_BY_PART[part]:
+                    if part == "paper" and b % 24:
+                        print(f"skipped: paper B={b} (B must be a multiple of the 24 cases)", file=sys.stderr)
+                        continue
+                    turns = max(20, min(args.turns, 200_000 // b)) if b > 600 else args.turns
+                    extra = {"backend": backend} if part in BACKEND_PARTS else {}
+                    rates = BENCHES[part](b, turns, args.repeats, args.device, args.dtype, args.warmup, **extra)
+                    rows.append({
+                        "part": part, "B": b, "threads": th, "device": args.device, "dtype": args.dtype,
+                        "battle_turns_per_s": statistics.median(rates), "turns": turns, "repeats": args.repeats,
+                        "backend": backend,
+                    })  # fmt: skip
+                    if not args.json:
+                        r = rows[-1]
+                        tag = "" if backend == "torch" else f" [{backend}]"
+                        print(
+                            f"{part:6s} B={b:<5d} threads={th} {args.device} {args.dtype}{tag}: {r['battle_turns_per_s']:>12,.0f} battle-turns/s",
+                            flush=True,
+                        )
     if args.json:
         print(json.dumps({"rows": rows}))
     return 0

@@ -49,3 +49,14 @@ def test_bench_rejects_unknown_part():
         [sys.executable, "scripts/bench.py", "--parts", "warp"], cwd=ROOT, capture_output=True, text=True
     )
     assert out.returncode == 2 and "unknown part 'warp'" in out.stderr
+
+
+def test_bench_pymunk_backend_rows():
+    out = subprocess.run(
+        [sys.executable, "scripts/bench.py", "--parts", "arena", "--sizes", "2", "--threads", "1",
+         "--turns", "5", "--repeats", "1", "--backend", "torch,pymunk", "--json"],
+        cwd=ROOT, capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    rows = json.loads(out.stdout)["rows"]
+    assert [(r["part"], r["B"], r["backend"]) for r in rows] == [("arena", 2, "torch"), ("arena", 2, "pymunk")]
+    assert all(r["battle_turns_per_s"] > 0 for r in rows)

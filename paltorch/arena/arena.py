@@ -8,12 +8,22 @@ import torch
 from torch import Tensor
 
 from paltorch.arena.commands import Commands
-from paltorch.arena.config import ArenaConfig, check_field_size, check_robot_kind
+from paltorch.arena.config import ArenaConfig, check_backend, check_field_size, check_robot_kind
 from paltorch.arena.constants import MAX_TURN_RATE_RADIANS, MAX_VELOCITY, STATE_DEAD
 from paltorch.arena.events import TurnEvents
 from paltorch.arena.spawn import start_round
 from paltorch.arena.state import ArenaState, bullet_slots_needed
-from paltorch.arena.step import step
+from paltorch.arena.step import TORCH_GEOMETRY, Geometry, step
+
+
+def make_geometry(backend: str = "torch") -> Geometry:
+    """The ``Geometry`` of a backend: ``"torch"`` (batched) or ``"pymunk"`` (the reference, one space per battle)."""
+    check_backend(backend)
+    if backend == "torch":
+        return TORCH_GEOMETRY
+    from paltorch.arena.pymunk_backend import PymunkGeometry
+
+    return PymunkGeometry().as_geometry()
 
 
 def team_layout(teams: Sequence[int | None]) -> tuple[list[int], list[bool]]:
@@ -115,6 +125,7 @@ class Arena:
         self.team = torch.tensor(team, device=self.device).expand(b, -1).contiguous()
         self.is_leader = torch.tensor(leader, device=self.device).expand(b, -1).contiguous()
         self.is_droid = torch.tensor([k == "droid" for k in kinds], device=self.device).expand(b, -1).contiguous()
+        self.geometry = make_geometry(config.backend)
 
     def reset(self, seed: int | None = None, positions: Tensor | None = None) -> ArenaState:
         """A fresh battle state at round 0 (``seed`` overrides the config's)."""
@@ -140,12 +151,21 @@ class Arena:
         )
 
     def step(self, state: ArenaState, commands: Commands, validate: bool = True) -> tuple[ArenaState, TurnEvents]:
-        """One turn (see ``paltorch.arena.step.step``)."""
-        return step(state, commands, validate)
+        """One turn (see ``paltorch.arena.step.step``), with the config's geometry backend."""
+        return step(state, commands, validate, self.geometry)
 
     def next_round(self, state: ArenaState, mask: Tensor | None = None) -> ArenaState:
         """Starts the next round in the battles ``mask`` (default: those whose round is done)."""
         return start_round(state, state.round_done if mask is None else mask)
 
 
-__all__ = ["Arena", "ArenaConfig", "new_state", "team_layout", "check_field_size", "check_robot_kind"]
+__all__ = [
+    "Arena",
+    "ArenaConfig",
+    "make_geometry",
+    "new_state",
+    "team_layout",
+    "check_backend",
+    "check_field_size",
+    "check_robot_kind",
+]

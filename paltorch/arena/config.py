@@ -18,6 +18,7 @@ from paltorch.arena.constants import (
 )
 
 _DTYPES = {"float64": torch.float64, "float32": torch.float32}
+BACKENDS = ("torch", "pymunk")  # who answers the geometric questions (paltorch.arena.step.Geometry)
 
 
 def _paper_teams() -> list[int | None]:
@@ -42,6 +43,8 @@ class ArenaConfig:
         dtype: ``"float64"`` (trace-exact) or ``"float32"`` (faster, not trace-exact).
         device: torch device.
         seed: seed of the battles' random streams.
+        backend: ``"torch"`` (the batched geometry) or ``"pymunk"`` (the pymunk reference,
+            ``paltorch.arena.pymunk_backend``; slow, for checking).
     """
 
     num_battles: int = 1
@@ -56,6 +59,7 @@ class ArenaConfig:
     dtype: str = "float64"
     device: str = "cpu"
     seed: int = 0
+    backend: str = "torch"
 
     def __post_init__(self) -> None:
         check_field_size("width", self.width)
@@ -81,6 +85,7 @@ class ArenaConfig:
             raise ValueError(f"arena.bullets_per_robot must be >= 1 or None, got {self.bullets_per_robot}")
         if self.dtype not in _DTYPES:
             raise ValueError(f"arena.dtype must be one of {sorted(_DTYPES)}, got {self.dtype!r}")
+        check_backend(self.backend)
 
     @property
     def torch_dtype(self) -> torch.dtype:
@@ -107,3 +112,9 @@ def check_robot_kind(key: str, kind: str) -> None:
     """Raises ``ValueError`` for a robot kind other than those in ``ROBOT_KINDS``."""
     if kind not in ROBOT_KINDS:
         raise ValueError(f"{key} must be one of {list(ROBOT_KINDS)}, got {kind!r}")
+
+
+def check_backend(backend: str) -> None:
+    """Raises ``ValueError`` for a geometry backend other than those in ``BACKENDS``."""
+    if backend not in BACKENDS:
+        raise ValueError(f"arena.backend must be one of {list(BACKENDS)}, got {backend!r}")

@@ -19,6 +19,9 @@ Differences from Robocode 1.9.3.9 (everything else follows the spec to float64 p
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import torch
 from torch import Tensor
 
@@ -44,6 +47,33 @@ from paltorch.arena.state import ArenaState
 
 # A robot rammed by more than this many robots in one turn loses the rest in one subtraction.
 _SEQUENTIAL_RAMS = 2
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """The geometric questions a turn asks, as swappable functions (the rules stay in ``step``).
+
+    Each field has the signature and the tensor outputs of the torch function it defaults to;
+    ``paltorch.arena.pymunk_backend.PymunkGeometry`` answers the same questions with pymunk.
+
+    Attributes:
+        bullets_hit_walls: ``rules.bullets.bullets_hit_walls`` (bullet point within 3 px of a wall).
+        bullets_hit_robots: ``rules.bullets.bullets_hit_robots`` (segment against robot boxes).
+        bullets_hit_bullets: ``rules.bullets.bullets_hit_bullets`` (segment against segment).
+        wall_contacts: ``rules.collisions.wall_contacts`` (robot box past each of the four walls).
+        boxes_overlap: ``rules.collisions.boxes_overlap`` (robot box against robot box, pairwise).
+        scan: ``rules.radar.scan`` (the radar's Arc2D sector against boxes).
+    """
+
+    bullets_hit_walls: Callable = bullet_rules.bullets_hit_walls
+    bullets_hit_robots: Callable = bullet_rules.bullets_hit_robots
+    bullets_hit_bullets: Callable = bullet_rules.bullets_hit_bullets
+    wall_contacts: Callable = collisions.wall_contacts
+    boxes_overlap: Callable = collisions.boxes_overlap
+    scan: Callable = radar.scan
+
+
+TORCH_GEOMETRY = Geometry()  # the default: the batched torch ports of the java.awt.geom tests
 
 
 def _sum(t: Tensor) -> Tensor:
@@ -103,13 +133,16 @@ def _kill_effects(s: ArenaState, died: Tensor, alive: Tensor, energy: Tensor) ->
     return torch.where(penalty > 0, energy_after, energy), zeroed & (penalty > 0), loss
 
 
-def step(state: ArenaState, commands: Commands, validate: bool = True) -> tuple[ArenaState, TurnEvents]:
+def step(
+    state: ArenaState, commands: Commands, validate: bool = True, geometry: Geometry = TORCH_GEOMETRY
+) -> tuple[ArenaState, TurnEvents]:
     """Advances every battle by one turn (spec §16) and reports what happened.
 
     Args:
         state: the arena after turn t-1.
         commands: ``[B, N]`` what the robots set at time t-1, executed in this turn t.
         validate: check the commands (a host sync); see ``Commands.validate``.
+        geometry: who answers the geometric questions (default: the torch functions).
 
     Returns:
         The state after turn t and the turn's events.
@@ -143,15 +176,15 @@ def step(state: ArenaState, commands: Commands, validate: bool = True) -> tuple[
     # 2. updateBullets: move, walls, robots (boxes of turn t-1), bullets (spec §6.4, §6.5)
     last_x, last_y = b_x, b_y
     b_x, b_y = bullet_rules.move_bullets(b_x, b_y, b_heading, b_power, b_active)
-    missed = bullet_rules.bullets_hit_walls(b_x, b_y, width, height, b_active)
+    missed = geometry.bullets_hit_walls(b_x, b_y, width, height, b_active)
     flying = b_active & ~missed
-    victim = bullet_rules.bullets_hit_robots(last_x, last_y, b_x, b_y, owner, flying, s.box_x, s.box_y, alive0)
+    victim = geometry.bullets_hit_robots(last_x, last_y, b_x, b_y, owner, flying, s.box_x, s.box_y, alive0)
     damage = torch.where(victim >= 0, bullet_rules.bullet_damage(b_power), 0.0)
     hits = bullet_rules.surviving_hits(victim, damage, energy)
     victim = torch.where(hits, victim, -1)
     damage = torch.where(hits, damage, 0.0)
     flying = flying & ~hits
-    partner = bullet_rules.bullets_hit_bullets(last_x, last_y, b_x, b_y, owner, flying)
+    partner = geometry.bullets_hit_bullets(last_x, last_y, b_x, b_y, owner, flying)
     bonus = _scatter_robots(torch.where(hits, owner, -1), bullet_rules.bullet_hit_bonus(b_power), n)
     bonus = torch.where(alive0, bonus, 0.0)  # a dead shooter gains nothing (spec §6.5)
     taken = _scatter_robots(victim, damage, n)
@@ -193,7 +226,9 @@ def step(state: ArenaState, commands: Commands, validate: bool = True) -> tuple[
     x, y, velocity, distance, over_driving, moved = movement.move(
         s.x, s.y, heading, s.velocity, distance, cmd["max_velocity"], s.over_driving, alive
     )
-    x, y, wall_hit, wall_bearing, wall_damage = collisions.hit_walls(x, y, heading, velocity, width, height, alive)
+    x, y, wall_hit, wall_bearing, wall_damage = collisions.hit_walls(
+        x, y, heading, velocity, width, height, alive, geometry.wall_contacts
+    )
     velocity = torch.where(wall_hit, 0.0, velocity)
     distance = torch.where(wall_hit, 0.0, distance)
     refresh = moved | wall_hit
@@ -205,7 +240,7 @@ def step(state: ArenaState, commands: Commands, validate: bool = True) -> tuple[
     zeroed = z & wall_hit
 
     ram_victim, ram_angle, ram_bearing, at_fault = collisions.ram_robots(
-        x, y, heading, velocity, box_x, box_y, s.box_x, s.box_y, alive
+        x, y, heading, velocity, box_x, box_y, s.box_x, s.box_y, alive, geometry.boxes_overlap
     )
     x = torch.where(at_fault, x - velocity * torch.sin(heading), x)  # undo the move; box stays (spec §1.4)
     y = torch.where(at_fault, y - velocity * torch.cos(heading), y)
@@ -241,7 +276,7 @@ def step(state: ArenaState, commands: Commands, validate: bool = True) -> tuple[
     # 3c. scans after all robots moved, then messages (spec §9, §12.2)
     changed = (x != s.x) | (y != s.y) | (heading != s.heading) | (gun_h != s.gun_heading) | (radar_h != s.radar_heading)
     scanning = alive_end & ~s.is_droid & (changed | c.scan)
-    scanned, scan_bearing, scan_distance = radar.scan(
+    scanned, scan_bearing, scan_distance = geometry.scan(
         x, y, heading, s.radar_heading, radar_h, box_x, box_y, scanning, alive_end
     )
     message = teams.deliver_messages(c.message, alive_end)

@@ -34,7 +34,7 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
-from paltorch.arena import ArenaConfig, ArenaState, start_round, step
+from paltorch.arena import ArenaConfig, ArenaState, make_geometry, start_round, step
 from paltorch.robots.lineup import Lineup, check_kinds
 from paltorch.robots.perception import NUM_STATES
 from paltorch.robots.programs import NUM_ACTIONS, ROLES, PalPrograms
@@ -64,6 +64,8 @@ class BattleEnv(EnvBase):
         robocode_names: the static opponent's leader tells its teammates by Robocode 1.9.3.9's
             numbered robot names, as in real Robocode (it then reports its own droids as enemies:
             ``paltorch/robots/names.py``); False gives it the true teams.
+        backend: the arena's geometry, ``"torch"`` (batched) or ``"pymunk"`` (the pymunk
+            reference, ``paltorch/arena/pymunk_backend.py``; slow, for checking).
     """
 
     def __init__(
@@ -83,6 +85,7 @@ class BattleEnv(EnvBase):
         seed: int = 0,
         battle_ids: torch.Tensor | Sequence[int] | None = None,
         robocode_names: bool = True,
+        backend: str = "torch",
     ) -> None:
         if isinstance(robots_per_team, bool) or int(robots_per_team) != robots_per_team or robots_per_team < 1:
             raise ValueError(f"robots_per_team must be an integer >= 1, got {robots_per_team!r}")
@@ -93,8 +96,9 @@ class BattleEnv(EnvBase):
         self.arena_config = ArenaConfig(
             num_battles=b, width=width, height=height, teams=[0] * r + [1] * r, gun_cooling_rate=gun_cooling_rate,
             inactivity_time=inactivity_time, round_tail_turns=round_tail_turns, dtype=dtype, device=str(device),
-            seed=seed,
+            seed=seed, backend=backend,
         )  # fmt: skip
+        self.geometry = make_geometry(backend)
         self.tactics = tactics if isinstance(tactics, Tactics) else Tactics.from_dict(tactics)
         self.opponents = check_kinds("opponent", opponent, b, OPPONENTS)
         super().__init__(device=device, batch_size=torch.Size([b]))
@@ -231,7 +235,7 @@ class BattleEnv(EnvBase):
         s = self.state
         actions = {role: self._flat(tensordict.get((role, "action"))) for role in ROLES}
         commands = self.lineup.merge(self.sample.commands(s), self.pal.commands(s, actions, self._choose))
-        self.state, events = step(s, commands, validate=False)
+        self.state, events = step(s, commands, validate=False, geometry=self.geometry)
         self.last_events = events
         report = self.pal.after_turn(self.state, self.lineup.pal_view(events))
         team = events.winner_team  # decided: the surviving team's id (0 or R), -1 for a draw

@@ -8,6 +8,8 @@ differs from Robocode only when two *moving* robots touch in the same turn (DESI
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import torch
 from torch import Tensor
 
@@ -29,8 +31,34 @@ def wall_hit_damage(velocity: Tensor) -> Tensor:
     return torch.clamp(velocity.abs() * WALL_DAMAGE_SPEED_FACTOR - WALL_DAMAGE_OFFSET, min=0.0)
 
 
+def wall_contacts(x: Tensor, y: Tensor, width: Tensor, height: Tensor) -> tuple[Tensor, Tensor, Tensor, Tensor]:
+    """Is the robot box (centre x, y) past the left, right, bottom, top wall? Touching is no hit.
+
+    Args:
+        x, y: ``[B, N]`` robot centres. width, height: ``[B, 1]`` field size.
+
+    Returns:
+        left, right, bottom, top ``[B, N]`` bool, each on its own (``hit_walls`` picks the first).
+    """
+    return x < ROBOT_HALF_WIDTH, x > width - ROBOT_HALF_WIDTH, y < ROBOT_HALF_WIDTH, y > height - ROBOT_HALF_WIDTH
+
+
+def boxes_overlap(box_x: Tensor, box_y: Tensor, other_box_x: Tensor, other_box_y: Tensor) -> Tensor:
+    """``[B, N, N]``: robot i's box (``box_*``) strictly overlaps robot j's (``other_box_*``); i == j included."""
+    return boxes_intersect(
+        box_x[..., :, None], box_y[..., :, None], other_box_x[..., None, :], other_box_y[..., None, :]
+    )
+
+
 def hit_walls(
-    x: Tensor, y: Tensor, heading: Tensor, velocity: Tensor, width: Tensor, height: Tensor, active: Tensor
+    x: Tensor,
+    y: Tensor,
+    heading: Tensor,
+    velocity: Tensor,
+    width: Tensor,
+    height: Tensor,
+    active: Tensor,
+    contacts: Callable = wall_contacts,
 ) -> tuple[Tensor, Tensor, Tensor, Tensor, Tensor]:
     """``RobotPeer.checkWallCollision``: the first violated wall (left, right, bottom, top) only.
 
@@ -41,6 +69,7 @@ def hit_walls(
         x, y, heading, velocity: ``[B, N]`` after this turn's move.
         width, height: ``[B, 1]`` field size.
         active: ``[B, N]`` living robots.
+        contacts: the geometric test, ``wall_contacts`` or one with its signature.
 
     Returns:
         x, y, hit ``[B, N]`` bool, bearing (HitWall), damage (from this turn's velocity).
@@ -48,10 +77,10 @@ def hit_walls(
     min_x = min_y = ROBOT_HALF_WIDTH
     max_x = width - ROBOT_HALF_WIDTH
     max_y = height - ROBOT_HALF_WIDTH
-    left = x < min_x
-    right = ~left & (x > max_x)
-    bottom = ~left & ~right & (y < min_y)
-    top = ~left & ~right & ~bottom & (y > max_y)
+    left, right, bottom, top = contacts(x, y, width, height)
+    right = ~left & right
+    bottom = ~left & ~right & bottom
+    top = ~left & ~right & ~bottom & top
     hit = active & (left | right | bottom | top)
     adjust_x = torch.where(left, min_x - x, torch.where(right, max_x - x, 0.0))
     adjust_y = torch.where(bottom, min_y - y, torch.where(top, max_y - y, 0.0))
@@ -83,6 +112,7 @@ def ram_robots(
     other_box_x: Tensor,
     other_box_y: Tensor,
     active: Tensor,
+    overlap_fn: Callable = boxes_overlap,
 ) -> tuple[Tensor, Tensor, Tensor, Tensor]:
     """``RobotPeer.checkRobotCollision``: which robot each robot rams at fault, if any (spec §8).
 
@@ -95,15 +125,14 @@ def ram_robots(
         box_x, box_y: ``[B, N]`` each robot's own box now.
         other_box_x, other_box_y: ``[B, N]`` boxes the others are tested with.
         active: ``[B, N]`` living robots.
+        overlap_fn: the geometric test, ``boxes_overlap`` or one with its signature.
 
     Returns:
         victim ``[B, N]`` int64 (-1 none), angle ``[B, N]`` (absolute, rammer -> victim),
         bearing ``[B, N]`` (victim relative to the rammer's body), at_fault ``[B, N]`` bool.
     """
     n = x.shape[-1]
-    overlap = boxes_intersect(
-        box_x[..., :, None], box_y[..., :, None], other_box_x[..., None, :], other_box_y[..., None, :]
-    )
+    overlap = overlap_fn(box_x, box_y, other_box_x, other_box_y)
     eye = torch.eye(n, dtype=torch.bool, device=x.device)
     overlap = overlap & ~eye & active[..., :, None] & active[..., None, :] & (velocity != 0)[..., :, None]  # [B, N, N]
     b, i, j = overlap.nonzero(as_tuple=True)  # [P] touching pairs (rare): the exact rule runs on these
