@@ -7,7 +7,8 @@ Steps are round numbers (1-based) on every tag, so per-round and per-epoch curve
   error either side, drawn as margin charts in the Custom Scalars tab;
 - ``rounds/length``, ``rounds/win_rate`` per epoch; ``actions/<role>/<action>``: the share of
   each action among the PAL team's choices in the epoch;
-- at the end: Q-table heatmaps (images) and the hparams of the case with its last-epoch ED.
+- at the end: Q-table heatmaps (images), ``battle/replay`` (an animated GIF of one round played with
+  the final tables, ``logger.battle_clip``) and the hparams of the case with its last-epoch ED.
 
 A round is logged once every replication has played it. On resume the writer purges what was
 logged after the checkpoint (``purge_step``), so the curves have no duplicates.
@@ -16,9 +17,11 @@ logged after the checkpoint (``purge_step``), so the curves have no duplicates.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+from tensorboard.compat.proto.summary_pb2 import Summary
 from torch import Tensor
 from torch.utils.tensorboard import SummaryWriter
 
@@ -108,6 +111,19 @@ class CaseWriter:
             fig.tight_layout()
             self.writer.add_figure(f"qtable/{role}", fig, step)
             plt.close(fig)
+
+    def log_clip(self, frames: Sequence[np.ndarray], step: int, fps: float = 12.5, tag: str = "battle/replay") -> None:
+        """An animated GIF of ``frames`` (``uint8 [H, W, 3]`` each) as an image summary under ``tag``.
+
+        This is what ``SummaryWriter.add_video`` writes, built here from PIL's GIF bytes, so that no
+        moviepy is needed (``add_video`` logs nothing without moviepy < 2: torchrl-facts section 7).
+        TensorBoard's Images tab plays it.
+        """
+        from paltorch.render import gif_bytes
+
+        h, w = np.asarray(frames[0]).shape[:2]
+        image = Summary.Image(height=h, width=w, colorspace=3, encoded_image_string=gif_bytes(frames, fps))
+        self.writer._get_file_writer().add_summary(Summary(value=[Summary.Value(tag=tag, image=image)]), step)
 
     def log_hparams(self, hparams: dict, metrics: dict[str, float]) -> None:
         """The case's hparams row (flat scalars or strings) with its final metrics."""
