@@ -13,6 +13,7 @@ import typing
 from dataclasses import dataclass, field
 from typing import Any
 
+from paltorch.arena.config import BACKENDS
 from paltorch.arena.constants import (
     DEFAULT_BATTLEFIELD_HEIGHT,
     DEFAULT_BATTLEFIELD_WIDTH,
@@ -50,6 +51,7 @@ class ArenaSettings:
     dtype: str = "float64"  # float64 (trace-exact) or float32
     device: str = "cpu"  # torch device
     robocode_names: bool = True  # the static opponent uses Robocode 1.9.3.9's robot names
+    backend: str = "torch"  # arena geometry: torch (batched) or pymunk (the slow reference, for checking)
 
 
 @dataclass
@@ -142,6 +144,7 @@ class LoggerSettings:
     checkpoint_minutes: float = 5.0  # write a checkpoint this often (and at the end, and on Ctrl-C)
     progress: bool = True  # show a progress bar (rounds done, turns/s, ETA) on stderr
     qtable_images: bool = True  # log Q-table heatmaps to TensorBoard at the end
+    battle_clip: bool = True  # log a GIF of one round with the final tables (battle/replay) at the end
 
 
 @dataclass
@@ -236,6 +239,7 @@ def validate(cfg: TrainConfig) -> TrainConfig:
     ):
         raise ConfigError(f"arena.gun_cooling_rate must be a number > 0, got {a.gun_cooling_rate!r}")
     _choice("arena.dtype", a.dtype, DTYPES)
+    _choice("arena.backend", a.backend, BACKENDS)
     for role in ROLES:
         _choice(role, getattr(cfg, role).name, PERSONALITIES)
     _choice("opponent", cfg.opponent.name, OPPONENTS)

@@ -40,6 +40,7 @@ from paltorch.outputs import (
 from paltorch.pal.personality import ROLES, check_personality
 from paltorch.pal.qtable import EpsilonGreedyPolicy, QTables, TabularQLearner
 from paltorch.pal.transforms import PersonalityReward
+from paltorch.replay import CLIP_FPS, battle_clips
 from paltorch.robots.tactics import Tactics
 
 
@@ -259,7 +260,7 @@ def run(cfg: TrainConfig) -> RunResult:
             tactics=Tactics(**dataclasses.asdict(cfg.tactics)), battle_ids=batch.battle_ids(),
             robots_per_team=a.robots_per_team, width=a.width, height=a.height, gun_cooling_rate=a.gun_cooling_rate,
             inactivity_time=a.inactivity_time, round_tail_turns=a.round_tail_turns, max_round_turns=a.max_round_turns,
-            dtype=a.dtype, device=a.device, robocode_names=a.robocode_names,
+            dtype=a.dtype, device=a.device, robocode_names=a.robocode_names, backend=a.backend,
         )  # fmt: skip
         rec = RoundRecorder(batch.num_battles, e.rounds, 2, a.robots_per_team, env.base_env.float_dtype, env.device)
         td = env.reset()
@@ -339,6 +340,12 @@ def run(cfg: TrainConfig) -> RunResult:
 def _finish(run_dir, batch, rec, learner, writers, cfg, turns, seconds, resumed) -> RunResult:
     """Writes every case's result files and its last TensorBoard entries."""
     e = cfg.experiment
+    clips = None
+    if writers and cfg.logger.battle_clip:  # one short greedy round per case, replication 0, as one batch
+        first = [batch.battles(i).start for i in range(len(batch.cases))]
+        tables = {role: learner.tables.tables[role][first].detach() for role in ROLES}
+        arena, tactics = dataclasses.asdict(cfg.arena), dataclasses.asdict(cfg.tactics)
+        clips = battle_clips(batch.cases, tables, batch.battle_ids()[first], arena, tactics, cfg.seed)
     for i, case in enumerate(batch.cases):
         sl = batch.battles(i)
         qtables = {role: learner.tables.tables[role][sl].detach() for role in ROLES}
@@ -346,6 +353,8 @@ def _finish(run_dir, batch, rec, learner, writers, cfg, turns, seconds, resumed)
             w = writers[i]
             if cfg.logger.qtable_images:
                 w.log_qtables(qtables, e.rounds)
+            if clips is not None:
+                w.log_clip(clips[i], e.rounds, fps=CLIP_FPS)
             m, se = _last_epoch(rec.team_ed[sl, :, 0], e.epoch_rounds)
             m1, _ = _last_epoch(rec.team_ed[sl, :, 1], e.epoch_rounds)
             k = e.rounds // e.epoch_rounds * e.epoch_rounds
