@@ -222,8 +222,8 @@ def bullets_hit_bullets(last_x: Tensor, last_y: Tensor, x: Tensor, y: Tensor, ow
         return partner
     x0, x1 = torch.minimum(last_x[bi, ki], x[bi, ki]), torch.maximum(last_x[bi, ki], x[bi, ki])  # [M]
     y0, y1 = torch.minimum(last_y[bi, ki], y[bi, ki]), torch.maximum(last_y[bi, ki], y[bi, ki])
-    span = float(x1.max() - x0.min()) + 1.0
-    order = torch.argsort(bi.to(x0.dtype) * (4 * span) + (x0 - x0.min()))  # [M] by battle, then x
+    by_x = torch.argsort(x0, stable=True)  # exact lexicographic order (battle, x0): no batch-wide float key
+    order = by_x[torch.argsort(bi[by_x], stable=True)]  # [M] by battle, then x
     bi, ki, x0, x1, y0, y1 = bi[order], ki[order], x0[order], x1[order], y0[order], y1[order]
     pairs_a, pairs_b = [], []
     for offset in range(1, bi.numel()):  # sweep: ends as soon as no x range reaches `offset` on
