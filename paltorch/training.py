@@ -292,16 +292,18 @@ def run(cfg: TrainConfig) -> RunResult:
     try:
         checkpoint("running")
         bar = _progress(cfg, int(rec.done_rounds.min()))
-        remaining = bool(rec.active.any())
+        active = rec.active  # [B] changes only when rounds end
+        remaining = bool(active.any())
         with _StopSignals() as stop, torch.no_grad():
             while remaining:
                 policy(td)
                 rec.count_choices(td)
                 out, td = env.step_and_maybe_reset(td)
-                learner.update(out, rec.active)
+                learner.update(out, active)
                 turns += b
                 if bool(rec.end_rounds(out.get("next")).any()):
-                    remaining = bool(rec.active.any())
+                    active = rec.active
+                    remaining = bool(active.any())
                     for i, w in enumerate(writers):
                         sl = batch.battles(i)
                         w.log_rounds(rec.team_ed[sl], rec.decided_turn[sl], rec.winner[sl],

@@ -176,15 +176,17 @@ def bench_paper(
                                  battle_ids=batch.battle_ids(), device=device, dtype=dtype)  # fmt: skip
     rec = RoundRecorder(b, 1500, 2, 5, env.base_env.float_dtype, env.device)
     td = env.reset()
+    active = rec.active
 
     def run(k: int):
-        nonlocal td
+        nonlocal td, active
         for _ in range(k):
             policy(td)
             rec.count_choices(td)
             out, td = env.step_and_maybe_reset(td)
-            learner.update(out, rec.active)
-            rec.end_rounds(out.get("next"))
+            learner.update(out, active)
+            if bool(rec.end_rounds(out.get("next")).any()):
+                active = rec.active
 
     return _timed(run, b, turns, repeats, device, warmup)
 
