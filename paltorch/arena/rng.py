@@ -28,7 +28,7 @@ EXPLORATION = 3
 def _mul32(h: Tensor, c: int) -> Tensor:
     """``(h * c) mod 2**32`` for ``0 <= h < 2**32`` without int64 overflow."""
     lo, hi = c & _MASK16, c >> 16
-    return (h * lo + (((h * hi) & _MASK16) << 16)) & _MASK32
+    return (h * lo).add_(((h * hi) & _MASK16) << 16) & _MASK32
 
 
 def _mix32(h: Tensor) -> Tensor:
@@ -41,20 +41,49 @@ def _mix32(h: Tensor) -> Tensor:
     return h ^ (h >> 16)
 
 
+def _mix32_int(h: int) -> int:
+    """``_mix32`` of a Python int (no tensor ops: constant words of a key cost nothing per call)."""
+    h &= _MASK32
+    h ^= h >> 16
+    h = (h * _M1) & _MASK32
+    h ^= h >> 15
+    h = (h * _M2) & _MASK32
+    return h ^ (h >> 16)
+
+
+def _fold(w: Tensor | int) -> Tensor | int:
+    """A 64-bit word (a seed) folded into 32 bits."""
+    return (w & _MASK32) ^ ((w >> 32) & _MASK32)
+
+
+def _chain(h: Tensor | int, w: Tensor | int) -> Tensor | int:
+    """One link of the chain: ``mix(h ^ mix(fold(w) + golden))``; Python ints stay ints."""
+    if isinstance(w, Tensor):
+        w = _mix32(_fold(w) + _GOLDEN)
+    else:
+        w = _mix32_int(_fold(int(w)) + _GOLDEN)
+    h = h ^ w
+    return _mix32(h) if isinstance(h, Tensor) else _mix32_int(h)
+
+
+_H0 = 0x6A09E667  # the chain's start
+
+
 def hash_words(*words: Tensor | int) -> Tensor:
     """Chains ``_mix32`` over the key words (broadcast together); returns uint32 values in int64."""
-    h = torch.as_tensor(0x6A09E667, dtype=torch.int64)
+    h: Tensor | int = _H0
     for w in words:
-        w = torch.as_tensor(w, dtype=torch.int64)
-        w = (w & _MASK32) ^ ((w >> 32) & _MASK32)  # fold 64-bit words (seeds) into 32 bits
-        h = _mix32(h ^ _mix32(w + _GOLDEN))
-    return h
+        h = _chain(h, w.to(torch.int64) if isinstance(w, Tensor) else w)
+    return torch.as_tensor(h, dtype=torch.int64)
 
 
 def uniform(
     seed: Tensor, battle_id: Tensor, purpose: int, counter: Tensor | int, lane: Tensor, dtype: torch.dtype
 ) -> Tensor:
     """Uniform numbers in ``[0, 1)`` with 53 random bits, one per key.
+
+    The value for a key is ``hash_words(seed, battle_id, purpose, counter, 2 lane)`` (high bits) and
+    ``.. 2 lane + 1`` (low bits); the common prefix of the key is hashed once, on ``[B]``.
 
     Args:
         seed: ``[B]`` int64 seed of each battle.
@@ -67,13 +96,9 @@ def uniform(
     Returns:
         ``[B, L...]`` uniform numbers.
     """
-    extra = (None,) * lane.dim()
-    seed = seed[(...,) + extra]
-    battle_id = battle_id[(...,) + extra]
-    counter = torch.as_tensor(counter, dtype=torch.int64, device=lane.device)
-    if counter.dim():
-        counter = counter[(...,) + extra]
-    hi = hash_words(seed, battle_id, purpose, counter, 2 * lane)
-    lo = hash_words(seed, battle_id, purpose, counter, 2 * lane + 1)
+    prefix = hash_words(seed, battle_id, purpose, counter)  # [B]
+    halves = 2 * lane.to(torch.int64)[..., None] + torch.arange(2, device=lane.device)  # [L..., 2]
+    h = _chain(prefix[(...,) + (None,) * halves.dim()], halves)  # [B, L..., 2]
+    hi, lo = h[..., 0], h[..., 1]
     bits = ((hi >> 5) << 26) | (lo >> 6)  # 27 + 26 = 53 bits, as java.util.Random.nextDouble
     return bits.to(torch.float64).mul_(2.0**-53).to(dtype)

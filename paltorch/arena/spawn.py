@@ -38,25 +38,30 @@ def start_energy(is_leader: Tensor, is_droid: Tensor, dtype: torch.dtype) -> Ten
     return START_ENERGY + LEADER_ENERGY_BONUS * is_leader.to(dtype) + DROID_ENERGY_BONUS * is_droid.to(dtype)
 
 
-def _random_spots(state: ArenaState, robot: int, first_try: int, count: int) -> tuple[Tensor, Tensor, Tensor]:
-    """``[B, count]`` x, y, heading of random tries ``first_try ..`` of one robot."""
-    dtype = state.x.dtype
-    tries = torch.arange(first_try, first_try + count, device=state.x.device)
-    lanes = ((robot * SPAWN_TRIES + tries) * 3)[:, None] + torch.arange(3, device=state.x.device)  # [C, 3]
-    u = rng.uniform(state.seed, state.battle_id, rng.SPAWN, state.round, lanes, dtype)  # [B, C, 3]
-    w, h = state.width[:, None], state.height[:, None]
+def _random_spots(state: ArenaState, robots: Tensor, first_try: int, count: int) -> tuple[Tensor, Tensor, Tensor]:
+    """``[B, R, count]`` x, y, heading of random tries ``first_try ..`` of the robots ``[R]``."""
+    dtype, device = state.x.dtype, state.x.device
+    tries = torch.arange(first_try, first_try + count, device=device)  # [C]
+    lanes = ((robots[:, None] * SPAWN_TRIES + tries) * 3)[..., None] + torch.arange(3, device=device)  # [R, C, 3]
+    u = rng.uniform(state.seed, state.battle_id, rng.SPAWN, state.round, lanes, dtype)  # [B, R, C, 3]
+    w, h = state.width[:, None, None], state.height[:, None, None]  # [B, 1, 1]
     x = SPAWN_MARGIN + u[..., 0] * (w - 2 * SPAWN_MARGIN)
     y = SPAWN_MARGIN + u[..., 1] * (h - 2 * SPAWN_MARGIN)
     return x, y, TWO_PI * u[..., 2]
 
 
 def _place(state: ArenaState, positions: Tensor | None) -> tuple[Tensor, Tensor, Tensor]:
-    """``[B, N]`` start x, y, heading for every battle (placement in index order)."""
+    """``[B, N]`` start x, y, heading for every battle of ``state`` (placement in index order).
+
+    The first ``_TRY_CHUNK`` tries of all robots are drawn at once; later chunks, robot by robot.
+    """
     b, n = state.num_battles, state.num_robots
+    device = state.x.device
     x = torch.zeros_like(state.x)
     y = torch.zeros_like(state.y)
     heading = torch.zeros_like(state.heading)
-    placed = torch.zeros(b, n, dtype=torch.bool, device=state.x.device)
+    placed = torch.zeros(b, n, dtype=torch.bool, device=device)
+    first_x, first_y, first_h = _random_spots(state, torch.arange(n, device=device), 0, _TRY_CHUNK)  # [B, N, C]
     for i in range(n):  # placement is sequential by definition; runs once per round start
         bx, by = box_corner(x), box_corner(y)  # [B, N] boxes placed so far
 
@@ -65,18 +70,22 @@ def _place(state: ArenaState, positions: Tensor | None) -> tuple[Tensor, Tensor,
             hit = boxes_intersect(box_corner(cx)[..., None], box_corner(cy)[..., None], bx[:, None, :], by[:, None, :])
             return ~(hit & placed[:, None, :]).any(-1)
 
-        done = torch.zeros(b, dtype=torch.bool, device=state.x.device)
+        done = torch.zeros(b, dtype=torch.bool, device=device)
         xi, yi, hi = x[:, i].clone(), y[:, i].clone(), heading[:, i].clone()
         if positions is not None:
             px, py, ph = positions[:, i, 0], positions[:, i, 1], positions[:, i, 2]
             given = ~(torch.isnan(px) | torch.isnan(py))
             ok = given & free(px[:, None], py[:, None])[:, 0]
-            rx, ry, rh = _random_spots(state, i, 0, 1)
             xi, yi = torch.where(ok, px, xi), torch.where(ok, py, yi)
-            hi = torch.where(ok, torch.where(torch.isnan(ph), rh[:, 0], ph), hi)
+            hi = torch.where(ok, torch.where(torch.isnan(ph), first_h[:, i, 0], ph), hi)
             done = ok
         for first in range(0, SPAWN_TRIES, _TRY_CHUNK):
-            cx, cy, ch = _random_spots(state, i, first, _TRY_CHUNK)
+            if first == 0:
+                cx, cy, ch = first_x[:, i], first_y[:, i], first_h[:, i]  # [B, C]
+            else:
+                cx, cy, ch = (
+                    t[:, 0] for t in _random_spots(state, torch.tensor([i], device=device), first, _TRY_CHUNK)
+                )
             ok = free(cx, cy)
             last = first + _TRY_CHUNK >= SPAWN_TRIES
             pick = torch.argmax(ok.to(torch.int8), dim=-1, keepdim=True)
@@ -113,7 +122,12 @@ def start_round(state: ArenaState, mask: Tensor | None = None, positions: Tensor
         return state
     played = state.time > 0
     fresh = state.replace(round=torch.where(mask & played, state.round + 1, state.round))
-    x, y, heading = _place(fresh, positions)
+    if bool(mask.all()):  # one host read, outside the per-turn step
+        x, y, heading = _place(fresh, positions)
+    else:  # place only the restarted battles: each draws from its own stream, so the spots are the same
+        idx = mask.nonzero()[:, 0]  # [M]
+        sx, sy, sh = _place(fresh.index(idx), None if positions is None else positions[idx])  # [M, N]
+        x, y, heading = (t.index_put((idx,), v) for t, v in ((state.x, sx), (state.y, sy), (state.heading, sh)))
     zeros = torch.zeros_like(state.x)
     false = torch.zeros_like(state.alive)
     m = mask[:, None]  # [B, 1]

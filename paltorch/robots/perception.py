@@ -17,7 +17,7 @@ from paltorch.arena import mathfn
 from paltorch.arena.events import TurnEvents
 from paltorch.arena.rules.teams import inbox
 from paltorch.arena.state import ArenaState
-from paltorch.robots import comms
+from paltorch.robots import comms, hits
 from paltorch.robots.tactics import Tactics
 
 NEVER = -(2**40)  # time of an event that never happened (older than any "recent" window)
@@ -109,14 +109,11 @@ def observe(p: Perception, state: ArenaState, events: TurnEvents) -> Perception:
     # bullet hits taken (HitByBulletEvent): the largest of this turn's hits counts as the latest
     n = state.num_robots
     victim = events.bullet_victim  # [B, K]
-    hit = victim >= 0
-    hit_on = hit[..., None] & (victim[..., None] == torch.arange(n, device=victim.device))  # [B, K, N]
-    damage = torch.where(hit_on, events.bullet_damage[..., None], 0.0).amax(1)  # [B, N]
-    was_hit = hit_on.any(1)  # [B, N]
+    damage = hits.largest_damage(victim, events.bullet_damage, n)  # [B, N]
+    was_hit = hits.last_slot(victim, victim >= 0, n) >= 0  # [B, N]
     shooter_team = torch.gather(state.team, 1, events.bullet_owner)  # [B, K]
     victim_team = torch.gather(state.team, 1, victim.clamp(min=0))
-    enemy_hit = hit_on & (shooter_team != victim_team)[..., None]  # [B, K, N]
-    last_enemy_slot = torch.where(enemy_hit, torch.arange(victim.shape[1], device=victim.device)[:, None], -1).amax(1)
+    last_enemy_slot = hits.last_slot(victim, shooter_team != victim_team, n)  # [B, N]
     shooter = torch.gather(events.bullet_owner, 1, last_enemy_slot.clamp(min=0))  # [B, N]
     p = replace(
         p,

@@ -18,7 +18,7 @@ from paltorch.arena import rng
 from paltorch.arena.commands import Commands
 from paltorch.arena.events import TurnEvents
 from paltorch.arena.state import ArenaState
-from paltorch.robots import comms
+from paltorch.robots import comms, hits
 from paltorch.robots.perception import Perception, observe, relations, table2_state
 from paltorch.robots.roles import commander, driver, gunner
 from paltorch.robots.tactics import Tactics
@@ -146,11 +146,10 @@ class PalPrograms:
         hits_enemy, hits_mate = _bullet_hits(s, events)
         # a bullet of >= help_damage from an enemy: cry for help in the next message (DESIGN §3.3)
         victim = events.bullet_victim  # [B, K]
-        ids = torch.arange(self.n, device=self.device)
-        on_me = (victim[..., None] == ids) & (events.bullet_damage >= t.help_damage)[..., None]  # [B, K, N]
-        shooter_team = torch.gather(s.team, 1, events.bullet_owner)[..., None]  # [B, K, 1]
-        on_me = on_me & (shooter_team != s.team[:, None, :])
-        slot = torch.where(on_me, torch.arange(victim.shape[1], device=self.device)[:, None], -1).amax(1)  # [B, N]
+        shooter_team = torch.gather(s.team, 1, events.bullet_owner)  # [B, K]
+        victim_team = torch.gather(s.team, 1, victim.clamp(min=0))  # [B, K]
+        help_hit = (events.bullet_damage >= t.help_damage) & (shooter_team != victim_team)  # [B, K]
+        slot = hits.last_slot(victim, help_hit, self.n)  # [B, N]
         self.help_attacker = torch.where(
             slot >= 0, torch.gather(events.bullet_owner, 1, slot.clamp(min=0)), self.help_attacker
         )

@@ -43,6 +43,7 @@ from paltorch.arena.constants import DEGREES_TO_RADIANS, HALF_PI
 from paltorch.arena.events import TurnEvents
 from paltorch.arena.rules.teams import inbox
 from paltorch.arena.state import ArenaState
+from paltorch.robots import hits
 
 MAX_EVENT_STACK = 2  # EventManager.MAX_EVENT_STACK: at robot time t, events of time <= t - 2 are dropped
 RADAR_SPIN = 10000.0 * DEGREES_TO_RADIANS  # setTurnRadarRight(10000) in MyFirstLeader.run
@@ -187,8 +188,7 @@ class SampleTeamPrograms:
         n, dev = self.n, self.device
         ids = torch.arange(n, device=dev)
         # HitByBulletEvent (priority 20) of this turn; of several, the last one is kept
-        hit_on = (events.bullet_victim[..., None] == ids) & (events.bullet_victim[..., None] >= 0)  # [B, K, N]
-        last_slot = torch.where(hit_on, torch.arange(hit_on.shape[1], device=dev)[:, None], -1).amax(1)
+        last_slot = hits.last_slot(events.bullet_victim, events.bullet_victim >= 0, n)  # [B, N]
         was_hit = (last_slot >= 0) & leader
         self.hit_bearing = torch.where(
             was_hit, torch.gather(events.bullet_hit_bearing, 1, last_slot.clamp(min=0)), self.hit_bearing
