@@ -78,7 +78,13 @@ def hash_words(*words: Tensor | int) -> Tensor:
 
 
 def uniform(
-    seed: Tensor, battle_id: Tensor, purpose: int, counter: Tensor | int, lane: Tensor, dtype: torch.dtype
+    seed: Tensor,
+    battle_id: Tensor,
+    purpose: int,
+    counter: Tensor | int,
+    lane: Tensor,
+    dtype: torch.dtype,
+    lanes_per_battle: bool = False,
 ) -> Tensor:
     """Uniform numbers in ``[0, 1)`` with 53 random bits, one per key.
 
@@ -90,15 +96,17 @@ def uniform(
         battle_id: ``[B]`` int64 id of each battle (its index in the experiment, not the batch).
         purpose: one of ``SPAWN``, ``PROGRAM``, ``EXPLORATION``.
         counter: ``[B]`` or int, e.g. the round or turn.
-        lane: ``[L...]`` int64 lane index within one (battle, purpose, counter).
+        lane: ``[L...]`` int64 lane index within one (battle, purpose, counter), the same lanes for
+            every battle; or ``[B, L...]``, each battle's own lanes, with ``lanes_per_battle``.
         dtype: result dtype.
+        lanes_per_battle: ``lane``'s first dim is the battle (e.g. rows of chosen agents).
 
     Returns:
         ``[B, L...]`` uniform numbers.
     """
     prefix = hash_words(seed, battle_id, purpose, counter)  # [B]
-    halves = 2 * lane.to(torch.int64)[..., None] + torch.arange(2, device=lane.device)  # [L..., 2]
-    h = _chain(prefix[(...,) + (None,) * halves.dim()], halves)  # [B, L..., 2]
+    halves = 2 * lane.to(torch.int64)[..., None] + torch.arange(2, device=lane.device)  # [(B,) L..., 2]
+    h = _chain(prefix[(...,) + (None,) * (halves.dim() - lanes_per_battle)], halves)  # [B, L..., 2]
     hi, lo = h[..., 0], h[..., 1]
     bits = ((hi >> 5) << 26) | (lo >> 6)  # 27 + 26 = 53 bits, as java.util.Random.nextDouble
     return bits.to(torch.float64).mul_(2.0**-53).to(dtype)

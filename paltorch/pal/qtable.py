@@ -39,9 +39,14 @@ class QTables(nn.Module):
         q = self.tables[role]  # [B, T, R, S, A]
         b, t, r, s, a = q.shape
         extra = state.dim() - 3
-        q = q.view(b, *([1] * extra), t, r, s, a).expand(*state.shape, s, a)
-        index = state[..., None, None].expand(*state.shape, 1, a)
-        return torch.gather(q, -2, index).squeeze(-2)
+        agent = torch.arange(b * t * r, device=state.device).view(b, *([1] * extra), t, r)  # [B, 1.., T, R]
+        return q.view(b * t * r * s, a)[agent * s + state]  # one row per agent and state
+
+    def agent_values(self, role: str, agent: Tensor, state: Tensor) -> Tensor:
+        """``[M] -> [M, A]`` action values of the agents ``agent`` (flat ``[B, T, R]`` indices) in ``state``."""
+        q = self.tables[role]  # [B, T, R, S, A]
+        s, a = q.shape[-2:]
+        return q.view(-1, a)[agent * s + state]
 
 
 def greedy_random_ties(q: Tensor, keys: Tensor) -> Tensor:
@@ -85,19 +90,31 @@ class EpsilonGreedyPolicy(TensorDictModuleBase):
         for i, role in enumerate(ROLES):
             state = tensordict.get((role, "observation"))  # [B, T, R]
             mask = tensordict.get((role, "mask"))
-            q = self.tables.values(role, state)  # [B, T, R, A]
-            n = q.shape[-1]
-            t, r = state.shape[-2:]
-            lanes = (i * t * r + torch.arange(t * r, device=state.device).view(t, r))[..., None] * _LANES
-            lanes = lanes + torch.arange(2 + n, device=state.device)  # [T, R, 2 + A]
-            u = rng.uniform(self.seed, self.battle_ids, rng.EXPLORATION, self.calls, lanes, q.dtype)  # [B, T, R, 2+A]
-            greedy = greedy_random_ties(q, u[..., 2:])
-            random = (u[..., 1] * n).to(torch.int64).clamp(max=n - 1)
-            action = torch.where(u[..., 0] < self.epsilon.to(q.dtype), random, greedy)
             held = tensordict.get((role, "running_action"), None)
             if held is None:
-                held = tensordict.get((role, "action"), action)
-            tensordict.set((role, "action"), torch.where(mask, action, held))
+                held = tensordict.get((role, "action"), None)
+            action = torch.zeros_like(state) if held is None else held.clone()  # [B, T, R]
+            # only the choosing agents draw: their numbers are those of their own lanes
+            chooser = mask.reshape(-1).nonzero()[:, 0]  # [M] flat agent index
+            t, r = state.shape[-2:]
+            battle, agent_in_battle = chooser // (t * r), chooser % (t * r)  # [M]
+            q = self.tables.agent_values(role, chooser, state.reshape(-1)[chooser])  # [M, A]
+            n = q.shape[-1]
+            lanes = (i * t * r + agent_in_battle)[:, None] * _LANES + torch.arange(2 + n, device=state.device)
+            u = rng.uniform(
+                self.seed[battle],
+                self.battle_ids[battle],
+                rng.EXPLORATION,
+                self.calls[battle],
+                lanes,
+                q.dtype,
+                lanes_per_battle=True,
+            )  # [M, 2 + A]
+            greedy = greedy_random_ties(q, u[..., 2:])
+            random = (u[..., 1] * n).to(torch.int64).clamp(max=n - 1)
+            chosen = torch.where(u[..., 0] < self.epsilon.to(q.dtype), random, greedy)  # [M]
+            action.view(-1).index_copy_(0, chooser, chosen)
+            tensordict.set((role, "action"), action)
         self.calls += 1
         return tensordict
 

@@ -32,14 +32,15 @@ def _known_alive(p: Perception, candidate: Tensor) -> Tensor:
 def most_named_target(p: Perception, state: ArenaState) -> Tensor:
     """``[B, N]`` the id most often named in the living teammates' latest target broadcasts, ties to the
     most recently received; -1 if none was named."""
-    n = state.num_robots
     _, mate = relations(state.team)
     named = p.named_target  # [B, N(observer), N(sender)]
     valid = (named >= 0) & mate & state.alive[..., None, :]
-    ids = torch.arange(n, device=named.device)
-    names = valid[..., None] & (named[..., None] == ids)  # [B, N, N(sender), N(target)]
-    count = names.sum(-2)  # [B, N, N(target)]
-    latest = torch.where(names, p.named_time[..., None], torch.iinfo(torch.int64).min).amax(-2)
+    target = named.clamp(min=0)  # scattered by sender onto the target axis: [B, N, N(target)]
+    count = torch.zeros_like(named).scatter_add_(-1, target, valid.to(named.dtype))
+    never = torch.iinfo(torch.int64).min
+    latest = torch.full_like(named, never).scatter_reduce_(
+        -1, target, torch.where(valid, p.named_time, never), "amax", include_self=True
+    )
     # rank by count, then by time: both fit one int64 key (round times are in [0, 2**40), counts < 256)
     key = torch.where(count > 0, count * 2**48 + latest, -1)
     return torch.where(count.amax(-1) > 0, key.argmax(-1), -1)
