@@ -68,13 +68,11 @@ class Perception:
 
     def reset_where(self, mask: Tensor) -> Perception:
         """Forgets everything in the battles ``mask [B]`` (a new round starts new programs)."""
-        fresh = Perception.empty(*self.known.shape[:2], self.x.dtype, self.x.device)
-        out = {}
-        for f in fields(self):
-            old = getattr(self, f.name)
-            m = mask.view(-1, *([1] * (old.dim() - 1)))
-            out[f.name] = torch.where(m, getattr(fresh, f.name), old)
-        return Perception(**out)
+        idx = mask.nonzero()[:, 0]  # [M] fresh rows for those battles only
+        fresh = Perception.empty(idx.numel(), self.known.shape[1], self.x.dtype, self.x.device)
+        return Perception(
+            **{f.name: getattr(self, f.name).index_put((idx,), getattr(fresh, f.name)) for f in fields(self)}
+        )
 
 
 def relations(team: Tensor) -> tuple[Tensor, Tensor]:

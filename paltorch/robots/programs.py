@@ -70,16 +70,16 @@ class PalPrograms:
 
     def start_round(self, mask: Tensor) -> None:
         """New program instances in the battles ``mask [B]`` (spec §13.4): nothing is kept."""
-        fresh = PalPrograms(self.b, self.n, self.tactics, self.dtype, self.device)
-        m = mask[:, None]  # [B, 1]
+        idx = mask.nonzero()[:, 0]  # [M] restarted battles: fresh programs for those rows only
+        fresh = PalPrograms(idx.numel(), self.n, self.tactics, self.dtype, self.device)
         self.perception = self.perception.reset_where(mask)
         for name, value in vars(fresh).items():
             if name in ("tactics", "b", "n", "dtype", "device", "perception", "_locks_radar"):
                 continue
             if isinstance(value, dict):
-                setattr(self, name, {k: torch.where(m, v, getattr(self, name)[k]) for k, v in value.items()})
+                setattr(self, name, {k: getattr(self, name)[k].index_put((idx,), v) for k, v in value.items()})
             else:
-                setattr(self, name, torch.where(m, value, getattr(self, name)))
+                setattr(self, name, getattr(self, name).index_put((idx,), value))
 
     def observation(self, state: ArenaState) -> Tensor:
         """``[B, N]`` int64 Table 2 state of every robot now."""

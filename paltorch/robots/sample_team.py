@@ -33,6 +33,8 @@ with this team.
 
 from __future__ import annotations
 
+from dataclasses import fields
+
 import torch
 from torch import Tensor
 
@@ -105,19 +107,20 @@ class SampleTeamPrograms:
     def start_round(self, mask: Tensor, state: ArenaState) -> None:
         """New robot instances in the battles ``mask [B]`` of ``state`` (the round's start), and their
         first ``execute()`` at time 0."""
-        old = {k: v for k, v in vars(self).items() if isinstance(v, Tensor)}
-        old_next = self.next
-        self.reset_all()
-        for k, value in old.items():
-            m = mask.view(-1, *([1] * (value.dim() - 1)))
-            setattr(self, k, torch.where(m, getattr(self, k), value))
+        idx = mask.nonzero()[:, 0]  # [M] restarted battles: fresh programs for those rows only
+        fresh = SampleTeamPrograms(idx.numel(), self.n, self.dtype, self.device)
+        for k, value in vars(fresh).items():
+            if isinstance(value, Tensor):
+                setattr(self, k, getattr(self, k).index_put((idx,), value))
         # run() at time 0: the leader sets setTurnRadarRight(10000); ahead(100); a droid's run() returns
-        c = Commands.idle(self.b, self.n, self.dtype, self.device)
+        c = fresh.next
         c.radar_turn = torch.full_like(c.radar_turn, RADAR_SPIN)
         c.distance = torch.full_like(c.distance, LEG)
-        leader = state.is_leader & ~state.is_droid
+        leader = state.is_leader[idx] & ~state.is_droid[idx]  # [M, N]
         c.set_radar_turn, c.set_distance = leader.clone(), leader.clone()
-        self.next = Commands.where(mask[:, None].expand(self.b, self.n), c, old_next)
+        self.next = Commands(
+            **{f.name: getattr(self.next, f.name).index_put((idx,), getattr(c, f.name)) for f in fields(Commands)}
+        )
 
     def commands(self, state: ArenaState) -> Commands:
         """What every robot set at the current robot time (``execute()``), for the next turn."""
@@ -248,7 +251,7 @@ class SampleTeamPrograms:
         moving = leader & ~self.turning & (s.distance_remaining == 0)
         to_back = moving & (self.leader_phase == LEADER_AHEAD)
         to_ahead = moving & (self.leader_phase == LEADER_BACK)
-        c.distance = torch.where(to_back, -LEG, LEG)
+        c.distance = torch.where(to_back, -LEG, torch.full_like(c.distance, LEG))  # in the float dtype
         c.set_distance = to_back | to_ahead
         c.radar_turn = torch.full_like(c.radar_turn, RADAR_SPIN)
         c.set_radar_turn = to_ahead
