@@ -209,9 +209,12 @@ class SampleTeamPrograms:
         ey = s.y[..., None] + events.scan_distance * torch.cos(angle)
         # the dispatch order of one turn's scans: ScannedRobotEvent.compareTo puts the closer robot
         # first ((int) of the distance difference, so robots within 1 px keep Robocode's random scan
-        # order, drawn here from the PROGRAM stream); the key stays below 1 within a slot
-        lanes = _SCAN_ORDER_LANES + torch.arange(n * n, device=dev).view(n, n)
-        ties = rng.uniform(s.seed, s.battle_id, rng.PROGRAM, s.total_turns, lanes, self.dtype)  # [B, N, N]
+        # order, drawn here from the PROGRAM stream); the key stays below 1 within a slot. Only the
+        # leaders' enemy scans are ever dispatched, so only they draw (from their own lanes).
+        bi, si, ti = seen.nonzero(as_tuple=True)  # [M] (battle, scanner, target)
+        lanes = (_SCAN_ORDER_LANES + si * n + ti)[:, None]  # [M, 1]
+        u = rng.uniform(s.seed[bi], s.battle_id[bi], rng.PROGRAM, s.total_turns[bi], lanes, self.dtype, True)
+        ties = torch.zeros_like(events.scan_distance).index_put_((bi, si, ti), u[:, 0])  # [B, N, N]
         scan_order = (events.scan_distance + ties) / _ORDER_SCALE
         self.scan_valid = torch.stack([self.scan_valid[:, :, 1], seen], 2)
         self.scan_x = torch.stack([self.scan_x[:, :, 1], ex], 2)
