@@ -13,6 +13,7 @@ from __future__ import annotations
 import torch
 from torch import Tensor
 
+from paltorch.arena import flat
 from paltorch.arena.angles import normal_relative_angle
 from paltorch.arena.constants import (
     BULLET_DAMAGE_EXTRA_PER_POWER,
@@ -134,25 +135,27 @@ def bullets_hit_robots(
         victim ``[B, K]`` int64, -1 for none (lowest index if the segment touches several).
     """
     n = box_x.shape[-1]
-    victim = torch.full_like(owner, -1)
-    bi, ki = flying.nonzero(as_tuple=True)  # [M] the flying bullets
-    sx0, sy0, sx1, sy1 = last_x[bi, ki], last_y[bi, ki], x[bi, ki], y[bi, ki]  # [M]
-    rbx, rby = box_x[bi], box_y[bi]  # [M, N]
+    m = flat.nonzero(flying)  # [M] the flying bullets, flat into [B, K]
+    battle = flat.rows(m, owner.shape[-1])  # [M]
+    sx0, sy0, sx1, sy1 = (flat.take(t, m) for t in (last_x, last_y, x, y))  # [M]
+    rbx, rby = box_x.index_select(0, battle), box_y.index_select(0, battle)  # [M, N]
     robot = torch.arange(n, device=x.device)
     near = (
-        targets[bi]
-        & (owner[bi, ki][:, None] != robot)
+        targets.index_select(0, battle)
+        & (flat.take(owner, m)[:, None] != robot)
         & (torch.maximum(sx0, sx1)[:, None] >= rbx)
         & (torch.minimum(sx0, sx1)[:, None] <= rbx + ROBOT_WIDTH)
         & (torch.maximum(sy0, sy1)[:, None] >= rby)
         & (torch.minimum(sy0, sy1)[:, None] <= rby + ROBOT_WIDTH)
     )  # [M, N]
-    m, r = near.nonzero(as_tuple=True)  # [P] candidate pairs
-    touch = torch.zeros_like(near)
-    touch[m, r] = intersects_line(rbx[m, r], rby[m, r], sx0[m], sy0[m], sx1[m], sy1[m])
+    q = flat.nonzero(near)  # [P] candidate pairs, flat into [M, N]
+    bullet = flat.rows(q, n)  # [P] into [M]
+    hit = intersects_line(
+        flat.take(rbx, q), flat.take(rby, q), *(t.index_select(0, bullet) for t in (sx0, sy0, sx1, sy1))
+    )
+    touch = flat.put(torch.zeros_like(near), q, hit)
     first = torch.argmax(touch.to(torch.int8), dim=-1)
-    victim[bi, ki] = torch.where(touch.any(-1), first, -1)
-    return victim
+    return flat.put(torch.full_like(owner, -1), m, torch.where(touch.any(-1), first, -1))
 
 
 def surviving_hits(victim: Tensor, damage: Tensor, energy: Tensor) -> Tensor:
@@ -217,14 +220,17 @@ def bullets_hit_bullets(last_x: Tensor, last_y: Tensor, x: Tensor, y: Tensor, ow
         partner ``[B, K]`` int64 slot of the bullet it collided with, -1 (lowest slot if several).
     """
     partner = torch.full_like(owner, -1)
-    bi, ki = flying.nonzero(as_tuple=True)  # [M]
-    if bi.numel() < 2:
+    big = owner.shape[1]
+    m = flat.nonzero(flying)  # [M] flat into [B, K]
+    if m.numel() < 2:
         return partner
-    x0, x1 = torch.minimum(last_x[bi, ki], x[bi, ki]), torch.maximum(last_x[bi, ki], x[bi, ki])  # [M]
-    y0, y1 = torch.minimum(last_y[bi, ki], y[bi, ki]), torch.maximum(last_y[bi, ki], y[bi, ki])
+    lx, ly, nx, ny = (flat.take(t, m) for t in (last_x, last_y, x, y))  # [M]
+    x0, x1 = torch.minimum(lx, nx), torch.maximum(lx, nx)  # [M]
+    y0, y1 = torch.minimum(ly, ny), torch.maximum(ly, ny)
     by_x = torch.argsort(x0, stable=True)  # exact lexicographic order (battle, x0): no batch-wide float key
-    order = by_x[torch.argsort(bi[by_x], stable=True)]  # [M] by battle, then x
-    bi, ki, x0, x1, y0, y1 = bi[order], ki[order], x0[order], x1[order], y0[order], y1[order]
+    order = by_x[torch.argsort(flat.rows(m, big)[by_x], stable=True)]  # [M] by battle, then x
+    m, x0, x1, y0, y1 = (t.index_select(0, order) for t in (m, x0, x1, y0, y1))
+    bi = flat.rows(m, big)  # [M] battle
     pairs_a, pairs_b = [], []
     for offset in range(1, bi.numel()):  # sweep: ends as soon as no x range reaches `offset` on
         same = (bi[offset:] == bi[:-offset]) & (x0[offset:] <= x1[:-offset])  # [M - offset]
@@ -236,21 +242,17 @@ def bullets_hit_bullets(last_x: Tensor, last_y: Tensor, x: Tensor, y: Tensor, ow
         pairs_b.append(a + offset)
     if not pairs_a:
         return partner
-    a, c = torch.cat(pairs_a), torch.cat(pairs_b)
-    b, ka, kc = bi[a], ki[a], ki[c]
-    ok = owner[b, ka] != owner[b, kc]
-    b, ka, kc = b[ok], ka[ok], kc[ok]
-    cross = segments_cross(
-        last_x[b, kc], last_y[b, kc], x[b, kc], y[b, kc], last_x[b, ka], last_y[b, ka], x[b, ka], y[b, ka]
-    ) | segments_cross(
-        last_x[b, ka], last_y[b, ka], x[b, ka], y[b, ka], last_x[b, kc], last_y[b, kc], x[b, kc], y[b, kc]
-    )
-    b, ka, kc = b[cross], ka[cross], kc[cross]
-    big = owner.shape[1]
+    ma, mc = m.index_select(0, torch.cat(pairs_a)), m.index_select(0, torch.cat(pairs_b))  # flat into [B, K]
+    ok = flat.take(owner, ma) != flat.take(owner, mc)
+    ma, mc = ma[ok], mc[ok]
+    seg_a = [flat.take(t, ma) for t in (last_x, last_y, x, y)]
+    seg_c = [flat.take(t, mc) for t in (last_x, last_y, x, y)]
+    cross = segments_cross(*seg_c, *seg_a) | segments_cross(*seg_a, *seg_c)
+    ma, mc = ma[cross], mc[cross]
     best = torch.full_like(owner, big)  # lowest partner slot per bullet
-    flat = best.view(-1)
-    flat.scatter_reduce_(0, b * big + ka, kc, reduce="amin")
-    flat.scatter_reduce_(0, b * big + kc, ka, reduce="amin")
+    slots = best.view(-1)
+    slots.scatter_reduce_(0, ma, mc % big, reduce="amin")
+    slots.scatter_reduce_(0, mc, ma % big, reduce="amin")
     return torch.where(best < big, best, partner)
 
 

@@ -13,7 +13,7 @@ import math
 import torch
 from torch import Tensor
 
-from paltorch.arena import mathfn
+from paltorch.arena import flat, mathfn
 from paltorch.arena.angles import normal_absolute_angle, normal_relative_angle
 from paltorch.arena.constants import HALF_PI, PI, RADAR_SCAN_RADIUS, TWO_PI
 from paltorch.arena.geometry import PieArc
@@ -85,24 +85,27 @@ def scan(
     pair = scanning[..., :, None] & targets[..., None, :] & ~eye
     reach = RADAR_SCAN_RADIUS + _BOX_HALF_DIAGONAL + 1.0
     pair = pair & (dist2 <= reach * reach)
-    b, i, j = pair.nonzero(as_tuple=True)  # [P] pairs in range
-    dist = torch.sqrt(dist2[b, i, j])
-    rel = normal_relative_angle(mathfn.atan2(dx[b, i, j], dy[b, i, j]) - last_radar_heading[b, i])
+    p = flat.nonzero(pair)  # [P] pairs in range, flat into [B, N, N]
+    scanner = flat.rows(p, n)  # [P] flat into [B, N]
+    target = flat.rows(p, n * n) * n + p % n  # [P] flat into [B, N]
+    dist = torch.sqrt(flat.take(dist2, p))
+    rel = normal_relative_angle(
+        mathfn.atan2(flat.take(dx, p), flat.take(dy, p)) - flat.take(last_radar_heading, scanner)
+    )
     ratio = torch.clamp(_BOX_HALF_DIAGONAL / torch.clamp(dist, min=1e-9), max=1.0)
     half_width = torch.where(dist <= _BOX_HALF_DIAGONAL + 1.0, PI, torch.asin(ratio) + _BROAD_MARGIN)
-    keep = _in_sweep(rel, sweep[b, i], half_width)
-    b, i, j = b[keep], i[keep], j[keep]
-    start, extent = scan_sweep(last_radar_heading[b, i], radar_heading[b, i])
-    arc = PieArc(x[b, i], y[b, i], RADAR_SCAN_RADIUS, start, extent)
-    bx, by = box_x[b, j], box_y[b, j]
+    keep = _in_sweep(rel, flat.take(sweep, scanner), half_width)
+    p, scanner, target = p[keep], scanner[keep], target[keep]
+    start, extent = scan_sweep(flat.take(last_radar_heading, scanner), flat.take(radar_heading, scanner))
+    arc = PieArc(flat.take(x, scanner), flat.take(y, scanner), RADAR_SCAN_RADIUS, start, extent)
+    bx, by = flat.take(box_x, target), flat.take(box_y, target)
     start_line = arc.start_line_touches(bx, by)  # RobotPeer.intersects tests it before Arc2D.intersects
     seen = start_line | arc.intersects_box(bx, by, start_line)
-    b, i, j = b[seen], i[seen], j[seen]
-    pdx, pdy = dx[b, i, j], dy[b, i, j]
-    scanned = torch.zeros_like(pair)
-    bearing = torch.zeros_like(dx)
-    distance = torch.zeros_like(dx)
-    scanned[b, i, j] = True
-    bearing[b, i, j] = normal_relative_angle(mathfn.atan2(pdx, pdy) - heading[b, i])
-    distance[b, i, j] = mathfn.hypot(pdx, pdy)
+    p, scanner = p[seen], scanner[seen]
+    pdx, pdy = flat.take(dx, p), flat.take(dy, p)
+    scanned = flat.put(torch.zeros_like(pair), p, torch.ones_like(p, dtype=torch.bool))
+    bearing = flat.put(
+        torch.zeros_like(dx), p, normal_relative_angle(mathfn.atan2(pdx, pdy) - flat.take(heading, scanner))
+    )
+    distance = flat.put(torch.zeros_like(dx), p, mathfn.hypot(pdx, pdy))
     return scanned, bearing, distance
