@@ -40,13 +40,14 @@ class QTables(nn.Module):
         b, t, r, s, a = q.shape
         extra = state.dim() - 3
         agent = torch.arange(b * t * r, device=state.device).view(b, *([1] * extra), t, r)  # [B, 1.., T, R]
-        return q.view(b * t * r * s, a)[agent * s + state]  # one row per agent and state
+        rows = (agent * s + state).reshape(-1)  # one row of the flat tables per agent and state
+        return q.view(b * t * r * s, a).index_select(0, rows).view(*state.shape, a)
 
     def agent_values(self, role: str, agent: Tensor, state: Tensor) -> Tensor:
         """``[M] -> [M, A]`` action values of the agents ``agent`` (flat ``[B, T, R]`` indices) in ``state``."""
         q = self.tables[role]  # [B, T, R, S, A]
         s, a = q.shape[-2:]
-        return q.view(-1, a)[agent * s + state]
+        return q.view(-1, a).index_select(0, agent * s + state)
 
 
 def greedy_random_ties(q: Tensor, keys: Tensor) -> Tensor:
@@ -190,9 +191,9 @@ class TabularQLearner(nn.Module):
         n_s, n_a = q.shape[-2:]
         flat = q.view(-1)
         agent = torch.arange(s.numel(), device=s.device).view(s.shape)
-        index = (agent * n_s + s) * n_a + a  # [B, T, R] entry of each agent's (s, a)
-        q_sa = flat[index]
+        index = ((agent * n_s + s) * n_a + a).reshape(-1)  # [B T R] entry of each agent's (s, a)
+        q_sa = flat.index_select(0, index).view(s.shape)
         bootstrap = self.tables.values(role, s_next).amax(-1)
         target = r.to(q.dtype) + self.gamma * torch.where(terminal, 0.0, bootstrap)
         new = q_sa + self.alpha * (target - q_sa)
-        flat[index.reshape(-1)] = torch.where(done, new, q_sa).reshape(-1)
+        flat.index_copy_(0, index, torch.where(done, new, q_sa).reshape(-1))

@@ -62,3 +62,15 @@ def test_partial_round_start_leaves_other_battles_alone():
     assert torch.equal(r.x[keep], s.x[keep]) and torch.equal(r.time[keep], s.time[keep])
     assert (r.time[mask] == 0).all() and (r.round[mask] == 1).all() and (r.gun_heat[mask] == 3.0).all()
     assert not torch.equal(r.x[0], s.x[0])
+
+
+def test_a_restarted_battle_starts_where_a_full_restart_puts_it():
+    """Partial round starts place only the restarted battles; their spots equal a full restart's."""
+    arena = Arena(ArenaConfig(num_battles=5, seed=9))
+    pool = random_commands(5, 10, torch.Generator().manual_seed(2), "cpu", torch.float64)
+    s = _rollout(arena, arena.reset(), pool, 10)
+    mask = torch.tensor([False, True, False, True, True])
+    part, full = arena.next_round(s, mask), arena.next_round(s, torch.ones(5, dtype=torch.bool))
+    for name in ("x", "y", "heading", "gun_heading", "box_x", "energy", "round", "time"):
+        assert torch.equal(getattr(part, name)[mask], getattr(full, name)[mask]), name
+        assert torch.equal(getattr(part, name)[~mask], getattr(s, name)[~mask]), name

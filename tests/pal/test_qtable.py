@@ -148,3 +148,31 @@ def test_bad_learner_values(key, kwargs):
         TabularQLearner(QTables(1), **kwargs)
     with pytest.raises(ValueError, match="learner.epsilon"):
         EpsilonGreedyPolicy(QTables(1), epsilon=2.0)
+
+
+def test_a_choosing_agent_draws_the_same_whoever_else_chooses():
+    """Only the choosing agents draw, each from its own lanes: masking others out changes nothing."""
+    tables = QTables(3, 2, 5)
+    with torch.no_grad():
+        for q in tables.tables.values():
+            q.copy_(torch.randint(3, q.shape, generator=torch.Generator().manual_seed(4)).to(q.dtype))  # ties
+    state = torch.randint(72, (3, 2, 5), generator=torch.Generator().manual_seed(5))
+
+    def act(mask):
+        policy = EpsilonGreedyPolicy(tables, epsilon=0.3, seed=8)
+        groups = {
+            r: TensorDict(
+                {"observation": state, "mask": mask, "running_action": torch.full_like(state, 9)}, batch_size=[3, 2, 5]
+            )
+            for r in ROLES
+        }
+        return policy(TensorDict(groups, batch_size=[3]))
+
+    every = act(torch.ones(3, 2, 5, dtype=torch.bool))
+    some = torch.rand(3, 2, 5, generator=torch.Generator().manual_seed(6)) < 0.4
+    part = act(some)
+    for r in ROLES:
+        assert torch.equal(part[r, "action"][some], every[r, "action"][some])
+        assert (part[r, "action"][~some] == 9).all(), "the others keep their held action"
+    none = act(torch.zeros(3, 2, 5, dtype=torch.bool))
+    assert all((none[r, "action"] == 9).all() for r in ROLES)

@@ -143,3 +143,18 @@ def test_with_robocode_names_the_leader_reports_its_own_droids():
     assert sent[True] & {6, 7, 8, 9}, "its own droids are reported"
     assert not sent[False] & {6, 7, 8, 9}
     assert sent[True] & {0, 1, 2, 3, 4} and sent[False] & {0, 1, 2, 3, 4}
+
+
+def test_commands_are_in_the_battle_dtype():
+    """Every float command of MyFirstTeam is in the env's float dtype (none falls back to float32)."""
+    from dataclasses import fields
+
+    from paltorch.envs import BattleEnv
+
+    env = BattleEnv(num_battles=3, opponent="static", seed=1)
+    td = env.reset()
+    for _ in range(120):  # the leader's ahead / back loop has turned at least once
+        td = env.rand_step(td)["next"]
+    floats = {f.name: getattr(env.sample.next, f.name).dtype for f in fields(Commands)}
+    floats = {k: v for k, v in floats.items() if v.is_floating_point}
+    assert floats and set(floats.values()) == {torch.float64}, floats
