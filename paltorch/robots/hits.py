@@ -25,7 +25,7 @@ def last_slot(victim: Tensor, counts: Tensor, num_robots: int) -> Tensor:
 
     Args:
         victim: ``[B, K]`` int64 robot hit by each slot's bullet this turn, -1 for none.
-        counts: ``[B, K]`` bool, slots to consider (already false where victim is -1 or not).
+        counts: ``[B, K]`` bool, the slots to consider (a slot with victim -1 never counts).
         num_robots: N.
     """
     slots = torch.arange(victim.shape[1], device=victim.device)  # [K]
