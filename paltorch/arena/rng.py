@@ -10,6 +10,8 @@ int64 (the multiplications are split so that no int64 product overflows).
 
 from __future__ import annotations
 
+from collections import OrderedDict
+
 import torch
 from torch import Tensor
 
@@ -67,6 +69,26 @@ def _chain(h: Tensor | int, w: Tensor | int) -> Tensor | int:
 
 
 _H0 = 0x6A09E667  # the chain's start
+_KEY_CACHE: OrderedDict = OrderedDict()  # (id(seed), id(battle_id), purpose) -> refs, versions, key
+_KEY_CACHE_SIZE = 16
+
+
+def stream_keys(seed: Tensor, battle_id: Tensor, purpose: int) -> Tensor:
+    """``[B]`` ``hash_words(seed, battle_id, purpose)``, the constant part of every key of a stream.
+
+    Cached while both tensors are the same objects at the same version (an in-place write bumps
+    it); the cache holds them, so their ids cannot be reused by other tensors meanwhile.
+    """
+    slot = (id(seed), id(battle_id), purpose)
+    hit = _KEY_CACHE.get(slot)
+    if hit is not None and hit[0] is seed and hit[1] is battle_id and hit[2:4] == (seed._version, battle_id._version):
+        _KEY_CACHE.move_to_end(slot)
+        return hit[4]
+    keys = hash_words(seed, battle_id, purpose)
+    _KEY_CACHE[slot] = (seed, battle_id, seed._version, battle_id._version, keys)
+    if len(_KEY_CACHE) > _KEY_CACHE_SIZE:
+        _KEY_CACHE.popitem(last=False)
+    return keys
 
 
 def hash_words(*words: Tensor | int) -> Tensor:
@@ -84,12 +106,13 @@ def uniform(
     counter: Tensor | int,
     lane: Tensor,
     dtype: torch.dtype,
-    lanes_per_battle: bool = False,
+    rows: Tensor | None = None,
 ) -> Tensor:
     """Uniform numbers in ``[0, 1)`` with 53 random bits, one per key.
 
     The value for a key is ``hash_words(seed, battle_id, purpose, counter, 2 lane)`` (high bits) and
-    ``.. 2 lane + 1`` (low bits); the common prefix of the key is hashed once, on ``[B]``.
+    ``.. 2 lane + 1`` (low bits); the common prefix of the key is hashed once, on ``[B]``
+    (``stream_keys`` caches its constant part).
 
     Args:
         seed: ``[B]`` int64 seed of each battle.
@@ -97,16 +120,22 @@ def uniform(
         purpose: one of ``SPAWN``, ``PROGRAM``, ``EXPLORATION``.
         counter: ``[B]`` or int, e.g. the round or turn.
         lane: ``[L...]`` int64 lane index within one (battle, purpose, counter), the same lanes for
-            every battle; or ``[B, L...]``, each battle's own lanes, with ``lanes_per_battle``.
+            every battle; or ``[M, L...]`` with ``rows``, each row's own lanes.
         dtype: result dtype.
-        lanes_per_battle: ``lane``'s first dim is the battle (e.g. rows of chosen agents).
+        rows: ``[M]`` battle of each row of ``lane`` (e.g. the chosen agents), or None.
 
     Returns:
-        ``[B, L...]`` uniform numbers.
+        ``[B, L...]`` uniform numbers (``[M, L...]`` with ``rows``).
     """
-    prefix = hash_words(seed, battle_id, purpose, counter)  # [B]
-    halves = 2 * lane.to(torch.int64)[..., None] + torch.arange(2, device=lane.device)  # [(B,) L..., 2]
-    h = _chain(prefix[(...,) + (None,) * (halves.dim() - lanes_per_battle)], halves)  # [B, L..., 2]
+    counter = counter if isinstance(counter, int) else counter.to(torch.int64)
+    if rows is not None:
+        prefix = _chain(
+            stream_keys(seed, battle_id, purpose)[rows], counter if isinstance(counter, int) else counter[rows]
+        )
+    else:
+        prefix = _chain(stream_keys(seed, battle_id, purpose), counter)  # [B]
+    halves = 2 * lane.to(torch.int64)[..., None] + torch.arange(2, device=lane.device)  # [(M,) L..., 2]
+    h = _chain(prefix[(...,) + (None,) * (halves.dim() - (rows is not None))], halves)  # [B, L..., 2]
     hi, lo = h[..., 0], h[..., 1]
     bits = ((hi >> 5) << 26) | (lo >> 6)  # 27 + 26 = 53 bits, as java.util.Random.nextDouble
     return bits.to(torch.float64).mul_(2.0**-53).to(dtype)

@@ -103,14 +103,8 @@ class EpsilonGreedyPolicy(TensorDictModuleBase):
             n = q.shape[-1]
             lanes = (i * t * r + agent_in_battle)[:, None] * _LANES + torch.arange(2 + n, device=state.device)
             u = rng.uniform(
-                self.seed[battle],
-                self.battle_ids[battle],
-                rng.EXPLORATION,
-                self.calls[battle],
-                lanes,
-                q.dtype,
-                lanes_per_battle=True,
-            )  # [M, 2 + A]
+                self.seed, self.battle_ids, rng.EXPLORATION, self.calls, lanes, q.dtype, rows=battle
+            )  # [M, 2+A]
             greedy = greedy_random_ties(q, u[..., 2:])
             random = (u[..., 1] * n).to(torch.int64).clamp(max=n - 1)
             chosen = torch.where(u[..., 0] < self.epsilon.to(q.dtype), random, greedy)  # [M]

@@ -213,7 +213,7 @@ class SampleTeamPrograms:
         # leaders' enemy scans are ever dispatched, so only they draw (from their own lanes).
         bi, si, ti = seen.nonzero(as_tuple=True)  # [M] (battle, scanner, target)
         lanes = (_SCAN_ORDER_LANES + si * n + ti)[:, None]  # [M, 1]
-        u = rng.uniform(s.seed[bi], s.battle_id[bi], rng.PROGRAM, s.total_turns[bi], lanes, self.dtype, True)
+        u = rng.uniform(s.seed, s.battle_id, rng.PROGRAM, s.total_turns, lanes, self.dtype, rows=bi)  # [M, 1]
         ties = torch.zeros_like(events.scan_distance).index_put_((bi, si, ti), u[:, 0])  # [B, N, N]
         scan_order = (events.scan_distance + ties) / _ORDER_SCALE
         self.scan_valid = torch.stack([self.scan_valid[:, :, 1], seen], 2)

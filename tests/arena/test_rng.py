@@ -57,11 +57,23 @@ def test_uniform_matches_the_oracle(purpose):
     assert 0.0 <= float(u.min()) and float(u.max()) < 1.0
 
 
-def test_lanes_per_battle_are_the_same_numbers_as_shared_lanes():
+def test_rows_with_own_lanes_are_the_same_numbers_as_shared_lanes():
     seed, battle, counter = torch.tensor(SEEDS), torch.tensor(BATTLES), 11
     shared = rng.uniform(seed, battle, rng.PROGRAM, counter, torch.arange(6), torch.float64)  # [B, 6]
     own = torch.tensor([[5, 0], [1, 1], [2, 4], [3, 3]])  # [B, 2] each battle's own lanes
-    per = rng.uniform(seed, battle, rng.PROGRAM, counter, own, torch.float64, lanes_per_battle=True)
+    rows = torch.arange(4)
+    per = rng.uniform(seed, battle, rng.PROGRAM, counter, own, torch.float64, rows=rows)
     assert torch.equal(per, torch.gather(shared, 1, own))
-    one = rng.uniform(seed[2:3], battle[2:3], rng.PROGRAM, counter, own[2:3], torch.float64, lanes_per_battle=True)
-    assert torch.equal(one, per[2:3])
+    counters = torch.tensor([11, 12, 11, 11])
+    two = rng.uniform(seed, battle, rng.PROGRAM, counters, own[[3, 2]], torch.float64, rows=torch.tensor([3, 2]))
+    assert torch.equal(two, per[[3, 2]])
+
+
+def test_cached_stream_keys_follow_in_place_changes():
+    seed, battle = torch.tensor([1, 2]), torch.tensor([5, 6])
+    before = rng.uniform(seed, battle, rng.SPAWN, 0, torch.arange(3), torch.float64)
+    assert torch.equal(rng.uniform(seed, battle, rng.SPAWN, 0, torch.arange(3), torch.float64), before)
+    seed.add_(1)  # same object, new version: the cached key must not be used
+    after = rng.uniform(seed, battle, rng.SPAWN, 0, torch.arange(3), torch.float64)
+    assert after[0].tolist() == [_uniform(2, 5, rng.SPAWN, 0, lane) for lane in range(3)]
+    assert not torch.equal(after, before)
