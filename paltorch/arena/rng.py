@@ -27,29 +27,19 @@ PROGRAM = 2
 EXPLORATION = 3
 
 
-def _mul32(h: Tensor, c: int) -> Tensor:
-    """``(h * c) mod 2**32`` for ``0 <= h < 2**32`` without int64 overflow."""
+def _mul32(h: Tensor | int, c: int) -> Tensor | int:
+    """``(h * c) mod 2**32`` for ``0 <= h < 2**32`` without int64 overflow (tensors or Python ints)."""
     lo, hi = c & _MASK16, c >> 16
-    return (h * lo).add_(((h * hi) & _MASK16) << 16) & _MASK32
+    return (h * lo + (((h * hi) & _MASK16) << 16)) & _MASK32
 
 
-def _mix32(h: Tensor) -> Tensor:
-    """``lowbias32``: a bijective 32-bit mixer with low bias."""
+def _mix32(h: Tensor | int) -> Tensor | int:
+    """``lowbias32``: a bijective 32-bit mixer with low bias; a Python int stays an int (no tensor ops)."""
     h = h & _MASK32
     h = h ^ (h >> 16)
     h = _mul32(h, _M1)
     h = h ^ (h >> 15)
     h = _mul32(h, _M2)
-    return h ^ (h >> 16)
-
-
-def _mix32_int(h: int) -> int:
-    """``_mix32`` of a Python int (no tensor ops: constant words of a key cost nothing per call)."""
-    h &= _MASK32
-    h ^= h >> 16
-    h = (h * _M1) & _MASK32
-    h ^= h >> 15
-    h = (h * _M2) & _MASK32
     return h ^ (h >> 16)
 
 
@@ -60,12 +50,7 @@ def _fold(w: Tensor | int) -> Tensor | int:
 
 def _chain(h: Tensor | int, w: Tensor | int) -> Tensor | int:
     """One link of the chain: ``mix(h ^ mix(fold(w) + golden))``; Python ints stay ints."""
-    if isinstance(w, Tensor):
-        w = _mix32(_fold(w) + _GOLDEN)
-    else:
-        w = _mix32_int(_fold(int(w)) + _GOLDEN)
-    h = h ^ w
-    return _mix32(h) if isinstance(h, Tensor) else _mix32_int(h)
+    return _mix32(h ^ _mix32(_fold(w if isinstance(w, Tensor) else int(w)) + _GOLDEN))
 
 
 _H0 = 0x6A09E667  # the chain's start
