@@ -31,6 +31,7 @@ class TurnEvents:
     bullet_damage: Tensor  # [B, K] damage dealt to the victim (full, not capped)
     bullet_hit_x: Tensor  # [B, K] bullet position carried by the hit events
     bullet_hit_y: Tensor  # [B, K]
+    bullet_hit_energy: Tensor  # [B, K] victim's energy right after this bullet (BulletHit event), 0 where none
     bullet_hit_bearing: Tensor  # [B, K] HitByBullet bearing, relative to the victim's body
     bullet_missed: Tensor  # [B, K] bool, hit a wall (BulletMissed)
     bullet_hit_bullet: Tensor  # [B, K] int64 slot of the other bullet (BulletHitBullet), -1

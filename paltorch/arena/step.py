@@ -194,6 +194,9 @@ def step(
     activity = activity + _sum(energy - energy_raw)
     energy, z = energy_rules.clamp_disabled(energy_raw)
     zeroed = zeroed | (z & (hit_count > 0))
+    # BulletHitEvent carries the victim's energy after the bullet phase (before the robots move and
+    # ram); with two hits on one robot in one turn the real value depends on Robocode's order (spec §16)
+    hit_energy = torch.where(hits, _gather(energy, victim), 0.0)
     died = alive0 & (hit_count > 0) & (energy_raw < energy_rules.DISABLED_ENERGY_THRESHOLD)
     alive = alive0 & ~died
     energy, z, loss = _kill_effects(s, died, alive, energy)
@@ -312,7 +315,7 @@ def step(
         fired=shoot & (fired_slot >= 0), fired_power=power, fired_slot=fired_slot, bullet_overflow=overflow,
         bullet_owner=owner, bullet_power=b_power, bullet_heading=b_heading,
         bullet_x=table_x, bullet_y=table_y, bullet_flew=s.bullet_active | new_slot,
-        bullet_victim=victim, bullet_damage=damage, bullet_hit_x=b_x, bullet_hit_y=b_y,
+        bullet_victim=victim, bullet_damage=damage, bullet_hit_x=b_x, bullet_hit_y=b_y, bullet_hit_energy=hit_energy,
         bullet_hit_bearing=torch.where(hits, hit_bearing, 0.0),
         bullet_missed=missed, bullet_hit_bullet=partner,
         wall_hit=wall_hit, wall_bearing=wall_bearing, wall_damage=wall_damage,

@@ -1,0 +1,1 @@
+"""One function per Robocode rule, scalar and compiled (mirrors ``paltorch.arena.rules``)."""

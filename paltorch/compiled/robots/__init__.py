@@ -1,0 +1,1 @@
+"""The compiled robot programs of one battle (mirrors ``paltorch.robots``)."""

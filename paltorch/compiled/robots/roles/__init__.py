@@ -1,0 +1,1 @@
+"""The three agents of a PAL robot, compiled (mirrors ``paltorch.robots.roles``)."""
