@@ -185,7 +185,8 @@ class BattleEnv(EnvBase):
         else:
             self._round_stats = {k: torch.where(m, fresh[k], self._round_stats[k]) for k, v in fresh.items()}
 
-    def _output(self, report=None, done=None, truncated=None) -> TensorDict:
+    def _output(self, report=None, done=None, truncated=None, reset=None) -> TensorDict:
+        """The step's (``report``) or a reset's output; ``reset [B]``: the battles a reset restarted."""
         s, b, r, dev = self.state, self.num_battles, self.robots_per_team, self.device
         shape = (b, NUM_TEAMS, r)
         pal_agent = ~self.scripted
@@ -193,9 +194,11 @@ class BattleEnv(EnvBase):
         out = {}
         false = torch.zeros(shape, dtype=torch.bool, device=dev)
         for role in ROLES:
-            self._choose[role] = (
-                (s.alive & ~s.round_over[:, None] & pal_agent) if report is None else (report.choose[role] & pal_agent)
-            )
+            if report is None:  # a (partial) reset: only the restarted battles' agents all choose anew
+                fresh = s.alive & ~s.round_over[:, None] & pal_agent
+                self._choose[role] = torch.where(reset[:, None], fresh, self._choose[role])
+            else:
+                self._choose[role] = report.choose[role] & pal_agent
             group = {
                 "observation": self._grouped(state_index),
                 "mask": self._grouped(self._choose[role]),
@@ -229,7 +232,7 @@ class BattleEnv(EnvBase):
         self.pal.start_round(mask)
         self.sample.start_round(mask, self.state)
         self._start_stats(mask)
-        return self._output()
+        return self._output(reset=mask)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDict:
         s = self.state

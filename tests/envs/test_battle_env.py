@@ -191,3 +191,19 @@ def test_round_figures_freeze_at_the_decisive_turn():
     died_before = robots["turns_fought"] < decided
     assert (robots["energy_final"][died_before] == 0).all()
     assert (robots["energy_final"] >= 0).all()
+
+
+def test_a_reset_elsewhere_in_the_batch_leaves_running_actions_alone():
+    """Battle 2's round ends (turn 559) while battle 4's runs on (to turn 644): the partial reset restarts
+    battle 2's agents only (it once made every agent of the batch choose anew, so a battle depended on
+    the rest of its batch whenever rounds ended at different turns)."""
+    from paltorch.training import build, learn
+
+    def play(ids: list[int]):
+        env, policy, learner = build(len(ids), "static", {"commander": "FN"}, seed=2, battle_ids=torch.tensor(ids))
+        return learn(env, policy, learner, rounds=1)
+
+    batch, alone = play([2, 4]), play([4])
+    assert batch.decided_turn[0, 0] < batch.decided_turn[1, 0], "battle 2 must end its round first"
+    assert torch.equal(batch.team_ed[1:2], alone.team_ed)
+    assert torch.equal(batch.decided_turn[1:2], alone.decided_turn)
