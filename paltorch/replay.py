@@ -19,6 +19,7 @@ from torch import Tensor
 from torchrl.envs import TransformedEnv
 
 from paltorch.config import CaseSettings
+from paltorch.learning import build
 from paltorch.outputs import CASE_FILE, QTABLES_FILE
 from paltorch.pal.personality import ROLES
 from paltorch.pal.qtable import EpsilonGreedyPolicy
@@ -46,8 +47,6 @@ def replay_env(
             ``device`` is ignored. tactics: the ``Tactics`` fields as a mapping.
         seed: stream seed. epsilon: exploration rate (0 = greedy).
     """
-    from paltorch.training import build  # here: training imports this module's users, not the reverse
-
     kwargs = {k: v for k, v in arena.items() if k != "device"}
     env, policy, _ = build(
         len(opponents), list(opponents), {r: list(v) for r, v in personalities.items()}, epsilon=epsilon, seed=seed,
@@ -75,7 +74,7 @@ def play_round(
     """Plays one round in every battle of ``env`` (no learning) and draws it.
 
     Args:
-        env, policy: from ``replay_env`` (or ``paltorch.training.build``).
+        env, policy: from ``replay_env`` (or ``paltorch.learning.build``).
         max_turns: stop after this many turns even if a round goes on (None: until every round ends).
         every: draw every ``every``-th turn (the start and each round's last turn are always drawn).
         size: frame width in px (None: one pixel per battlefield px).

@@ -1,8 +1,7 @@
-"""The PAL training loop: B battles of PAL team 0 against an opponent, learning every turn.
+"""The PAL training run: B battles of PAL team 0 against an opponent, learning every turn.
 
-``learn`` runs the manual loop of torchrl-facts §5 (fused policy, ``env.step_and_maybe_reset``,
-in-place learner) until every battle has finished ``rounds`` rounds, and returns each round's team
-energy derivative. ``run(cfg)`` is the same loop for a whole configured run: its cases as one batch,
+``run(cfg)`` is the loop of ``paltorch.learning.learn`` (re-exported here with ``build``) for a
+whole configured run: its cases as one batch,
 per-round metrics, TensorBoard, checkpoints, resume and the result files. The Hydra app
 (``scripts/train.py``) calls ``run``; this module never imports hydra.
 """
@@ -14,18 +13,17 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import torch
 from torch import Tensor
-from torchrl.envs import TransformedEnv
 
 from paltorch.cases import CaseBatch, case_info
+from paltorch.compiled.threads import get_threads, set_threads
 from paltorch.config import CaseSettings, ConfigError, TrainConfig, validate
-from paltorch.envs import BattleEnv
-from paltorch.metrics.energy_derivative import epochs, mean_and_standard_error, team_ed
+from paltorch.learning import LearnResult, build, learn  # noqa: F401  (re-exported: training.build / learn)
+from paltorch.metrics.energy_derivative import epochs, mean_and_standard_error
 from paltorch.metrics.rounds import RoundRecorder
 from paltorch.metrics.tensorboard import CaseWriter
 from paltorch.outputs import (
@@ -37,86 +35,9 @@ from paltorch.outputs import (
     write_case,
     write_json,
 )
-from paltorch.pal.personality import ROLES, check_personality
-from paltorch.pal.qtable import EpsilonGreedyPolicy, QTables, TabularQLearner
-from paltorch.pal.transforms import PersonalityReward
+from paltorch.pal.personality import ROLES
 from paltorch.replay import CLIP_FPS, battle_clips
 from paltorch.robots.tactics import Tactics
-
-
-@dataclass
-class LearnResult:
-    """Per battle and round: the team ED of both teams, the round length and the winner."""
-
-    team_ed: Tensor  # [B, rounds, T]
-    decided_turn: Tensor  # [B, rounds] int64
-    winner: Tensor  # [B, rounds] int64, 0 draw, 1 team 0, 2 team 1
-    turns: int  # battle-turns simulated
-
-
-def build(
-    num_battles: int,
-    opponent: str | Sequence[str] = "static",
-    personality: dict[str, str] | dict[str, Sequence[str]] | None = None,
-    alpha: float = 0.1,
-    gamma: float = 0.9,
-    epsilon: float = 0.1,
-    seed: int = 0,
-    **env_kwargs,
-) -> tuple[TransformedEnv, EpsilonGreedyPolicy, TabularQLearner]:
-    """The env (with the personality transform), the policy and the learner of one or more cases.
-
-    ``personality``: role -> personality of team 0, one name for all battles or one per battle
-    (default ``none``); team 1 is always ``none``. ``env_kwargs`` go to ``BattleEnv`` (e.g.
-    ``battle_ids``, ``tactics``, ``max_round_turns``).
-    """
-    personality = dict(personality or {})
-    for role in personality:
-        if role not in ROLES:
-            raise ValueError(f"personality keys must be roles {list(ROLES)}, got {role!r}")
-    names = {}
-    for role in ROLES:
-        value = personality.get(role, "none")
-        names[role] = [value] * num_battles if isinstance(value, str) else list(value)
-        if len(names[role]) != num_battles:
-            raise ValueError(f"personality[{role!r}] must have {num_battles} entries, got {len(names[role])}")
-        for name in set(names[role]):
-            check_personality(role, name)
-    base = BattleEnv(num_battles=num_battles, opponent=opponent, seed=seed, **env_kwargs)
-    table = {role: [[name, "none"] for name in names[role]] for role in ROLES}
-    env = TransformedEnv(base, PersonalityReward(table, dtype=base.float_dtype))
-    tables = QTables(num_battles, 2, base.robots_per_team, dtype=base.float_dtype, device=base.device)
-    policy = EpsilonGreedyPolicy(tables, epsilon, seed=seed, battle_ids=base.battle_ids)
-    learner = TabularQLearner(tables, alpha=alpha, gamma=gamma)
-    return env, policy, learner
-
-
-def learn(env: TransformedEnv, policy: EpsilonGreedyPolicy, learner: TabularQLearner, rounds: int) -> LearnResult:
-    """Plays and learns until every battle finished ``rounds`` rounds (the batch moves together)."""
-    if isinstance(rounds, bool) or int(rounds) != rounds or rounds < 1:
-        raise ValueError(f"rounds must be an integer >= 1, got {rounds!r}")
-    b = env.batch_size[0]
-    dev = env.device
-    ed = torch.zeros(b, rounds, 2, dtype=env.base_env.float_dtype, device=dev)
-    decided = torch.zeros(b, rounds, dtype=torch.int64, device=dev)
-    winner = torch.zeros(b, rounds, dtype=torch.int64, device=dev)
-    done_rounds = torch.zeros(b, dtype=torch.int64, device=dev)
-    rows = torch.arange(b, device=dev)
-    td = env.reset()
-    turns = 0
-    while bool((done_rounds < rounds).any()):
-        policy(td)
-        out, td = env.step_and_maybe_reset(td)
-        learner.update(out)
-        turns += b
-        nxt = out.get("next")
-        done = nxt.get("done").squeeze(-1) & (done_rounds < rounds)  # [B]
-        col = done_rounds.clamp(max=rounds - 1)
-        ed[rows, col] = torch.where(done[:, None], team_ed(nxt.get("robots")), ed[rows, col])
-        decided[rows, col] = torch.where(done, nxt.get("turn").squeeze(-1), decided[rows, col])
-        winner[rows, col] = torch.where(done, nxt.get("winner").squeeze(-1), winner[rows, col])
-        done_rounds = done_rounds + done.to(torch.int64)
-    return LearnResult(team_ed=ed, decided_turn=decided, winner=winner, turns=turns)
 
 
 # ---------------------------------------------------------------------------------------- run(cfg)
@@ -240,6 +161,7 @@ def run(cfg: TrainConfig) -> RunResult:
     run_dir, resuming = _run_dir(cfg)
     if cfg.threads is not None:
         torch.set_num_threads(cfg.threads)
+    set_threads(torch.get_num_threads())  # the compiled engine follows torch (a joblib worker's 1 included)
     e = cfg.experiment
     batch = CaseBatch(cfg.cases(), e.replications)
     if resuming:
@@ -283,7 +205,8 @@ def run(cfg: TrainConfig) -> RunResult:
         write_json(run_dir / RUN_FILE, {
             "status": status, "cases": [c.name for c in batch.cases], "replications": e.replications,
             "rounds": e.rounds, "rounds_done_min": int(rec.done_rounds.min()), "battle_turns": turns_before + turns,
-            "torch_threads": torch.get_num_threads(), "device": str(env.device),
+            "torch_threads": torch.get_num_threads(), "numba_threads": get_threads(),
+            "backend": env.base_env.backend, "device": str(env.device),
             "battle_turns_this_call": turns, "loop_seconds_this_call": round(time.monotonic() - start, 3),
         })  # fmt: skip
 

@@ -1,1 +1,25 @@
-"""The Personality Adjusted Learner: MBTI reward adjustment (Eq. 3) and tabular Q-learning (Eq. 1)."""
+"""The Personality Adjusted Learner: MBTI reward adjustment (Eq. 3) and tabular Q-learning (Eq. 1).
+
+Public classes at package level, as TorchRL exports its modules::
+
+    from paltorch.pal import PersonalityReward, QTables, EpsilonGreedyPolicy, TabularQLearner, TabularQLoss
+"""
+
+from paltorch.pal.loss import TabularQLoss
+from paltorch.pal.personality import PERSONALITIES, ROLES, TALLIES, check_personality, reward_factors
+from paltorch.pal.qtable import EpsilonGreedyPolicy, QTables, TabularQLearner, greedy_random_ties
+from paltorch.pal.transforms import PersonalityReward
+
+__all__ = [
+    "EpsilonGreedyPolicy",
+    "PERSONALITIES",
+    "PersonalityReward",
+    "QTables",
+    "ROLES",
+    "TALLIES",
+    "TabularQLearner",
+    "TabularQLoss",
+    "check_personality",
+    "greedy_random_ties",
+    "reward_factors",
+]

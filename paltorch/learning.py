@@ -1,0 +1,96 @@
+"""Building the PAL learner and its TorchRL loop: ``build`` (env, personality transform, policy,
+learner) and ``learn`` (the manual loop of torchrl-facts §5 until every battle finished its rounds).
+
+``paltorch.training.run`` is the configured run on top of these; ``paltorch.replay`` builds its
+replays with ``build`` too (this module imports neither, so there is no import circle).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import torch
+from torch import Tensor
+from torchrl.envs import TransformedEnv
+
+from paltorch.envs import BattleEnv
+from paltorch.metrics.energy_derivative import team_ed
+from paltorch.pal.personality import ROLES, check_personality
+from paltorch.pal.qtable import EpsilonGreedyPolicy, QTables, TabularQLearner
+from paltorch.pal.transforms import PersonalityReward
+
+
+@dataclass
+class LearnResult:
+    """Per battle and round: the team ED of both teams, the round length and the winner."""
+
+    team_ed: Tensor  # [B, rounds, T]
+    decided_turn: Tensor  # [B, rounds] int64
+    winner: Tensor  # [B, rounds] int64, 0 draw, 1 team 0, 2 team 1
+    turns: int  # battle-turns simulated
+
+
+def build(
+    num_battles: int,
+    opponent: str | Sequence[str] = "static",
+    personality: dict[str, str] | dict[str, Sequence[str]] | None = None,
+    alpha: float = 0.1,
+    gamma: float = 0.9,
+    epsilon: float = 0.1,
+    seed: int = 0,
+    **env_kwargs,
+) -> tuple[TransformedEnv, EpsilonGreedyPolicy, TabularQLearner]:
+    """The env (with the personality transform), the policy and the learner of one or more cases.
+
+    ``personality``: role -> personality of team 0, one name for all battles or one per battle
+    (default ``none``); team 1 is always ``none``. ``env_kwargs`` go to ``BattleEnv`` (e.g.
+    ``battle_ids``, ``tactics``, ``max_round_turns``).
+    """
+    personality = dict(personality or {})
+    for role in personality:
+        if role not in ROLES:
+            raise ValueError(f"personality keys must be roles {list(ROLES)}, got {role!r}")
+    names = {}
+    for role in ROLES:
+        value = personality.get(role, "none")
+        names[role] = [value] * num_battles if isinstance(value, str) else list(value)
+        if len(names[role]) != num_battles:
+            raise ValueError(f"personality[{role!r}] must have {num_battles} entries, got {len(names[role])}")
+        for name in set(names[role]):
+            check_personality(role, name)
+    base = BattleEnv(num_battles=num_battles, opponent=opponent, seed=seed, **env_kwargs)
+    table = {role: [[name, "none"] for name in names[role]] for role in ROLES}
+    env = TransformedEnv(base, PersonalityReward(table, dtype=base.float_dtype))
+    tables = QTables(num_battles, 2, base.robots_per_team, dtype=base.float_dtype, device=base.device)
+    policy = EpsilonGreedyPolicy(tables, epsilon, seed=seed, battle_ids=base.battle_ids)
+    learner = TabularQLearner(tables, alpha=alpha, gamma=gamma)
+    return env, policy, learner
+
+
+def learn(env: TransformedEnv, policy: EpsilonGreedyPolicy, learner: TabularQLearner, rounds: int) -> LearnResult:
+    """Plays and learns until every battle finished ``rounds`` rounds (the batch moves together)."""
+    if isinstance(rounds, bool) or int(rounds) != rounds or rounds < 1:
+        raise ValueError(f"rounds must be an integer >= 1, got {rounds!r}")
+    b = env.batch_size[0]
+    dev = env.device
+    ed = torch.zeros(b, rounds, 2, dtype=env.base_env.float_dtype, device=dev)
+    decided = torch.zeros(b, rounds, dtype=torch.int64, device=dev)
+    winner = torch.zeros(b, rounds, dtype=torch.int64, device=dev)
+    done_rounds = torch.zeros(b, dtype=torch.int64, device=dev)
+    rows = torch.arange(b, device=dev)
+    td = env.reset()
+    turns = 0
+    while bool((done_rounds < rounds).any()):
+        policy(td)
+        out, td = env.step_and_maybe_reset(td)
+        learner.update(out)
+        turns += b
+        nxt = out.get("next")
+        done = nxt.get("done").squeeze(-1) & (done_rounds < rounds)  # [B]
+        col = done_rounds.clamp(max=rounds - 1)
+        ed[rows, col] = torch.where(done[:, None], team_ed(nxt.get("robots")), ed[rows, col])
+        decided[rows, col] = torch.where(done, nxt.get("turn").squeeze(-1), decided[rows, col])
+        winner[rows, col] = torch.where(done, nxt.get("winner").squeeze(-1), winner[rows, col])
+        done_rounds = done_rounds + done.to(torch.int64)
+    return LearnResult(team_ed=ed, decided_turn=decided, winner=winner, turns=turns)
