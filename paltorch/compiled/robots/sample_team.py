@@ -52,8 +52,8 @@ from paltorch.robots.sample_team import (
 __all__ = ["MAX_ROBOTS", "after_turn", "droids", "fresh", "idle_commands", "leaders", "start_round"]
 
 # Compile time: numba lowers a function that takes the four state namedtuples (121 arrays) slowly
-# (seconds per function, most of it LLVM), so only the entry points take them; ``droids`` and
-# ``leaders`` take the arena and event arrays they read, plus the (smaller) program and command tuples.
+# (seconds per function, most of it LLVM, growing faster than the number of arrays), so only the
+# entry points take them; ``droids`` and ``leaders`` take the arrays they read and write.
 
 
 @jit
@@ -129,11 +129,22 @@ def after_turn(b, st, ev, sam, nxt) -> None:
     """``SampleTeamPrograms.after_turn`` for battle ``b``: the events of the last turn in, the commands of
     this robot time out (every robot's row of ``nxt``). The droids read the leaders' last messages first."""
     idle_commands(b, nxt)
-    droids(b, st.time, st.team, st.alive, st.is_droid, st.gun_turn_remaining, st.x, st.y, st.gun_heading,
-           ev.message, sam, nxt)  # fmt: skip
-    leaders(b, st.time, st.seed, st.battle_id, st.total_turns, st.is_leader, st.is_droid, st.alive, st.x, st.y,
-            st.heading, st.body_turn_remaining, st.distance_remaining, ev.bullet_victim, ev.bullet_hit_bearing,
-            ev.scanned, ev.scan_bearing, ev.scan_distance, sam, nxt)  # fmt: skip
+    droids(
+        b, st.time, st.team, st.alive, st.is_droid, st.gun_turn_remaining, st.x, st.y, st.gun_heading, ev.message,
+        sam.droid_phase, sam.sent_x, sam.sent_y, sam.sent_order,
+        sam.queue_x, sam.queue_y, sam.queue_time, sam.queue_valid,
+        nxt.fire, nxt.fire_power, nxt.gun_turn, nxt.set_gun_turn,
+    )  # fmt: skip
+    leaders(
+        b, st.time, st.seed, st.battle_id, st.total_turns, st.is_leader, st.is_droid, st.alive, st.x, st.y,
+        st.heading, st.body_turn_remaining, st.distance_remaining,
+        ev.bullet_victim, ev.bullet_hit_bearing, ev.scanned, ev.scan_bearing, ev.scan_distance,
+        sam.leader_phase, sam.turning, sam.hit_time, sam.hit_bearing,
+        sam.scan_valid, sam.scan_x, sam.scan_y, sam.scan_order, sam.sent_x, sam.sent_y, sam.sent_order,
+        sam.believed_mate,
+        nxt.distance, nxt.set_distance, nxt.radar_turn, nxt.set_radar_turn, nxt.body_turn, nxt.set_body_turn,
+        nxt.message,
+    )  # fmt: skip
 
 
 # ---------------------------------------------------------------------- MyFirstDroid
@@ -199,13 +210,13 @@ def _partition_queue(qx, qy, qt, qv, b, i) -> int:
 
 
 @jit
-def droids(b, time, team, alive, is_droid, gun_turn_remaining, x, y, gun_heading, message, sam, nxt) -> None:
+def droids(
+    b, time, team, alive, is_droid, gun_turn_remaining, x, y, gun_heading, message,
+    droid_phase, sent_x, sent_y, sent_order, queue_x, queue_y, queue_time, queue_valid,
+    fire, fire_power, gun_turn, set_gun_turn,
+) -> None:  # fmt: skip
     """``SampleTeamPrograms._droids`` for battle ``b``: MyFirstDroid's ``onMessageReceived`` queue, the
     blocking ``turnGunRight`` then ``fire(3)``; the queue bookkeeping runs for every robot, as in torch."""
-    # the arrays out of the tuples once (each tuple field read is a reference count update)
-    droid_phase, sent_x, sent_y, sent_order = sam.droid_phase, sam.sent_x, sam.sent_y, sam.sent_order
-    queue_x, queue_y, queue_time, queue_valid = sam.queue_x, sam.queue_y, sam.queue_time, sam.queue_valid
-    fire, fire_power, gun_turn, set_gun_turn = nxt.fire, nxt.fire_power, nxt.gun_turn, nxt.set_gun_turn
     n = droid_phase.shape[1]
     nq = queue_x.shape[2]
     now = time[b]
@@ -281,20 +292,13 @@ def _is_leader(is_leader, is_droid, alive, b, i) -> bool:
 @jit
 def leaders(
     b, time, seed, battle_id, total_turns, is_leader, is_droid, alive, x, y, heading, body_turn_remaining,
-    distance_remaining, bullet_victim, bullet_hit_bearing, scanned, scan_bearing, scan_distance, sam, nxt,
+    distance_remaining, bullet_victim, bullet_hit_bearing, scanned, scan_bearing, scan_distance,
+    leader_phase, turning_of, hit_time_of, hit_bearing, scan_valid, scan_x, scan_y, scan_order,
+    sent_x, sent_y, sent_order, believed_mate,
+    distance_of, set_distance, radar_turn, set_radar_turn, body_turn, set_body_turn, message,
 ) -> None:  # fmt: skip
     """``SampleTeamPrograms._leaders`` for battle ``b``: MyFirstLeader's ``onHitByBullet`` (the last hit of
     a turn), ``onScannedRobot`` broadcasts in Robocode's dispatch order, and ``run()``'s ahead / back loop."""
-    leader_phase, turning_of, hit_time_of, hit_bearing = sam.leader_phase, sam.turning, sam.hit_time, sam.hit_bearing
-    scan_valid, scan_x, scan_y, scan_order = sam.scan_valid, sam.scan_x, sam.scan_y, sam.scan_order
-    sent_x, sent_y, sent_order, believed_mate = sam.sent_x, sam.sent_y, sam.sent_order, sam.believed_mate
-    distance_of, set_distance, radar_turn, set_radar_turn = (
-        nxt.distance,
-        nxt.set_distance,
-        nxt.radar_turn,
-        nxt.set_radar_turn,
-    )
-    body_turn, set_body_turn, message = nxt.body_turn, nxt.set_body_turn, nxt.message
     n = leader_phase.shape[1]
     now = time[b]
     # HitByBulletEvent (priority 20) of this turn; of several, the last slot's (hits.last_slot)
