@@ -1,0 +1,262 @@
+"""What a PAL robot knows, and its Table 2 state, for one battle; twin of ``paltorch.robots.perception``.
+
+Observer ``i`` and robot ``j`` are loop indices instead of tensor axes; the numbers are those of
+the torch functions, expression by expression. What differs, and why:
+
+- Sums over the robots (``mean_position``, the mean teammate distance and the enemy spread of
+  ``table2_state``) are added in the order ATen's CPU ``sum`` adds a contiguous float64 row
+  (``torch_order_sum``), so that they agree with torch bit for bit, not only to rounding.
+- ``sin`` / ``cos`` are the C library's (``math``), ``atan2`` / ``hypot`` Java's StrictMath
+  (``compiled.arena.fdlibm``); torch's CPU kernels (SLEEF) differ from both in the last bit for
+  about 0.2 % of arguments, so a scanned position or a distance can differ by 1 ulp.
+- ``observe`` reads the messages of scripted robots as ``NO_MESSAGE`` from a ``scripted [B, N]``
+  mask instead of a copy of the events (``Lineup.pal_view``). ``Perception.empty`` is
+  ``programs.start_round``.
+- Where torch evaluates a formula for every pair and masks it afterwards (``torch.where``), the
+  loops evaluate it only where the mask holds; the masked-out values were never used.
+- The functions take the arrays they read, not the layout's namedtuples: every numba function
+  whose signature holds a namedtuple of ~50 arrays costs about 1.5 s of compile time per such
+  argument (measured with numba 0.68: a trivial function of 4 of them, 6 s). Array names: ``x, y, team`` the
+  arena's ``[B, N]``; ``known, px, py`` the perception's ``known, x, y [B, N, N]``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from paltorch.arena.commands import NO_MESSAGE
+from paltorch.compiled.arena import fdlibm
+from paltorch.compiled.arena.jit import jit
+from paltorch.compiled.robots import comms, hits
+from paltorch.robots.perception import ENEMY_SPREAD, LOW_ENERGY, STATE_RADICES, TEAM_FAR, TEAM_NEAR
+
+LOW_RADIX, BIG_RADIX, REQUESTS_RADIX, NEAR_RADIX, GROUPING_RADIX = STATE_RADICES
+_SIMD_WIDTH = 4  # float64 lanes of ATen's sum kernel (Vectorized<double>, 256-bit; also on AVX-512 CPUs)
+_ILP = 4  # its independent accumulators (row_sum's ilp_factor)
+
+# terms of torch_order_sum: what is added for robot j of observer i
+ENEMY_X, ENEMY_Y, MATE_X, MATE_Y, MATE_DISTANCE, ENEMY_SQUARED_SPREAD = range(6)
+ENEMIES, MATES = 0, 1  # the ``which`` masks of mean_position / closest
+
+
+@jit
+def relations(b: int, i: int, j: int, team) -> tuple[bool, bool]:
+    """``relations``: (j is an enemy of i, j is a teammate of i); a robot is neither to itself."""
+    same = team[b, i] == team[b, j]
+    return not same, same and i != j
+
+
+@jit
+def _selected(b: int, i: int, j: int, team, known, which: int) -> bool:
+    """``p.known & which`` for one pair; ``which`` is ``ENEMIES`` or ``MATES``."""
+    if not known[b, i, j]:
+        return False
+    enemy, mate = relations(b, i, j, team)
+    return enemy if which == ENEMIES else mate
+
+
+@jit
+def _term(kind: int, b: int, i: int, j: int, x, y, team, known, px, py, cx: float, cy: float) -> float:
+    """Robot j's term of a masked sum of observer i (the torch expression before ``.sum(-1)``)."""
+    enemies = kind == ENEMY_X or kind == ENEMY_Y or kind == ENEMY_SQUARED_SPREAD
+    sel = _selected(b, i, j, team, known, ENEMIES if enemies else MATES)
+    if kind == ENEMY_X or kind == MATE_X:
+        return px[b, i, j] * (1.0 if sel else 0.0)  # (p.x * w)
+    if kind == ENEMY_Y or kind == MATE_Y:
+        return py[b, i, j] * (1.0 if sel else 0.0)
+    if not sel:
+        return 0.0  # torch.where(mask, value, 0.0)
+    if kind == MATE_DISTANCE:
+        return distances_to_tracks(b, i, j, x, y, px, py)
+    dx = px[b, i, j] - cx
+    dy = py[b, i, j] - cy
+    return dx * dx + dy * dy  # (p.x - mx) ** 2 + (p.y - my) ** 2
+
+
+@jit
+def torch_order_sum(kind: int, b: int, i: int, x, y, team, known, px, py, cx: float, cy: float) -> float:
+    """``values.sum(-1)`` of observer i's N terms ``kind``, added in the order of ATen's CPU ``sum``.
+
+    ATen sums a contiguous float64 row of n values (``cascade_sum`` -> ``vectorized_inner_sum``,
+    SumKernel.cpp) as ``V = n // 4`` vectors of 4 lanes: vector v goes into accumulator ``v % 4``
+    while whole groups of 4 vectors remain, the rest into accumulator 0, then accumulators 1-3 are
+    added into 0; the scalar tail (values ``4 V .. n - 1``) is added first, then the 4 lanes in
+    order, and the result onto the zeroed output. (Its multi-level cascade starts only at n >= 256,
+    above the 255 robots PAL programs allow.) One loop visits the values in that order, so that the
+    term is compiled once. ``cx, cy``: the centre of ``ENEMY_SQUARED_SPREAD``.
+    """
+    n = x.shape[1]
+    vectors = n // _SIMD_WIDTH
+    tail = n - vectors * _SIMD_WIDTH
+    grouped = vectors // _ILP * _ILP  # vectors added round-robin into the 4 accumulators
+    total = 0.0
+    a0 = 0.0
+    a1 = 0.0
+    a2 = 0.0
+    a3 = 0.0
+    for step in range(n):
+        v = 0
+        if step < tail:
+            j = vectors * _SIMD_WIDTH + step
+        else:
+            lane, v = divmod(step - tail, vectors)
+            j = v * _SIMD_WIDTH + lane
+        value = _term(kind, b, i, j, x, y, team, known, px, py, cx, cy)
+        if step < tail:
+            total += value
+            continue
+        q = v % _ILP if v < grouped else 0
+        if q == 0:
+            a0 += value
+        elif q == 1:
+            a1 += value
+        elif q == 2:
+            a2 += value
+        else:
+            a3 += value
+        if v == vectors - 1:  # the lane is complete
+            a0 += a1
+            a0 += a2
+            a0 += a3
+            total += a0
+            a0 = 0.0
+            a1 = 0.0
+            a2 = 0.0
+            a3 = 0.0
+    return 0.0 + total
+
+
+@jit
+def _count(b: int, i: int, team, known, which: int) -> int:
+    """``(p.known & which).sum(-1)`` of observer i."""
+    count = 0
+    for j in range(team.shape[1]):
+        if _selected(b, i, j, team, known, which):
+            count += 1
+    return count
+
+
+@jit
+def observe(
+    b: int, x, y, heading, velocity, energy, alive, team, time, scanned, scan_bearing, scan_distance, bullet_victim,
+    bullet_owner, bullet_damage, message, scripted, known, px, py, track_heading, track_velocity, track_energy,
+    seen_time, last_damage, last_shooter, urgent_time, urgent_attacker, normal_time, named_target, named_time,
+) -> None:  # fmt: skip
+    """``observe``: updates battle b's knowledge with one turn's events, on the arena after that turn.
+
+    Args: the arena's ``x .. team [B, N]`` and ``time [B]``; the events' ``scanned, scan_bearing,
+    scan_distance [B, N, N]``, ``bullet_victim, bullet_owner, bullet_damage [B, K]`` and ``message
+    [B, N]``; ``scripted [B, N]``, robots whose messages PAL robots ignore (``Lineup.pal_view``);
+    then every perception field (``px, py, track_*`` are its ``x, y, heading, velocity, energy``),
+    updated in place.
+    """
+    n = x.shape[1]
+    t = time[b]
+    # scans (ScannedRobotEvent); RobotDeathEvent drops the track
+    for i in range(n):
+        for j in range(n):
+            if scanned[b, i, j]:
+                angle = heading[b, i] + scan_bearing[b, i, j]
+                px[b, i, j] = x[b, i] + scan_distance[b, i, j] * math.sin(angle)
+                py[b, i, j] = y[b, i] + scan_distance[b, i, j] * math.cos(angle)
+                track_heading[b, i, j] = heading[b, j]
+                track_velocity[b, i, j] = velocity[b, j]
+                track_energy[b, i, j] = energy[b, j]
+                seen_time[b, i, j] = t
+            known[b, i, j] = (known[b, i, j] or scanned[b, i, j]) and alive[b, j]
+    # bullet hits taken (HitByBulletEvent): the largest of this turn's hits counts as the latest
+    hits.largest_damage(b, bullet_victim, bullet_damage, last_damage)
+    hits.last_slot(b, bullet_victim, bullet_owner, bullet_damage, -math.inf, team, last_shooter)
+    # messages sent at t-1, received now (MessageEvent) by living teammates; the lowest sender with a help wins
+    for i in range(n):
+        if not alive[b, i]:
+            continue
+        got_help = False
+        got_target = False
+        for j in range(n):
+            if j == i or team[b, j] != team[b, i]:
+                continue
+            target, attacker = comms.decode(NO_MESSAGE if scripted[b, j] else message[b, j], n)
+            if attacker >= 0 and not got_help:
+                got_help = True
+                urgent_attacker[b, i] = attacker
+            if target >= 0:
+                got_target = True
+                named_target[b, i, j] = target
+                named_time[b, i, j] = t
+        if got_help:
+            urgent_time[b, i] = t
+        if got_target:
+            normal_time[b, i] = t
+
+
+@jit
+def distances_to_tracks(b: int, i: int, j: int, x, y, px, py) -> float:
+    """``distances_to_tracks``: distance from observer i's current centre to j's last known position."""
+    return fdlibm.hypot(px[b, i, j] - x[b, i], py[b, i, j] - y[b, i])
+
+
+@jit
+def mean_position(b: int, i: int, x, y, team, known, px, py, which: int) -> tuple[float, float, bool]:
+    """``mean_position``: mean last known position of observer i's known ``ENEMIES`` / ``MATES``, and
+    whether there is one."""
+    count = _count(b, i, team, known, which)
+    denom = float(max(count, 1))
+    kx, ky = (ENEMY_X, ENEMY_Y) if which == ENEMIES else (MATE_X, MATE_Y)
+    return (
+        torch_order_sum(kx, b, i, x, y, team, known, px, py, 0.0, 0.0) / denom,
+        torch_order_sum(ky, b, i, x, y, team, known, px, py, 0.0, 0.0) / denom,
+        count > 0,
+    )
+
+
+@jit
+def closest(b: int, i: int, x, y, team, known, px, py, which: int) -> int:
+    """``closest``: the known robot of ``which`` nearest to observer i (first index on ties), -1 if none."""
+    best = -1
+    best_d = math.inf
+    for j in range(x.shape[1]):
+        if _selected(b, i, j, team, known, which):
+            d = distances_to_tracks(b, i, j, x, y, px, py)
+            if best < 0 or d < best_d:
+                best = j
+                best_d = d
+    return best
+
+
+@jit
+def table2_state(
+    b: int, i: int, time, energy, x, y, team, known, px, py, last_damage, urgent_time, normal_time, tac
+) -> int:
+    """``table2_state``: robot i's Table 2 state index in [0, 72) (mixed radix ``STATE_RADICES``).
+
+    Args: the arena's ``time [B]``, ``energy, x, y, team [B, N]``; the perception's ``known, x, y
+    [B, N, N]`` and ``last_damage, urgent_time, normal_time [B, N]``; ``TacticsValues``.
+    """
+    t = time[b]
+    low = 1 if energy[b, i] <= LOW_ENERGY else 0
+    big = 1 if last_damage[b, i] >= tac.help_damage else 0
+    if t - urgent_time[b, i] < tac.recent_turns:
+        requests = 2
+    elif t - normal_time[b, i] < tac.recent_turns:
+        requests = 1
+    else:
+        requests = 0
+    mate_count = _count(b, i, team, known, MATES)
+    near = 2
+    if mate_count > 0:
+        mate_sum = torch_order_sum(MATE_DISTANCE, b, i, x, y, team, known, px, py, 0.0, 0.0)
+        mean_mate_distance = mate_sum / float(mate_count)
+        near = 0 if mean_mate_distance < TEAM_NEAR else (1 if mean_mate_distance <= TEAM_FAR else 2)
+    grouping = 0
+    enemy_count = _count(b, i, team, known, ENEMIES)
+    if enemy_count >= 2:
+        mx, my, _ = mean_position(b, i, x, y, team, known, px, py, ENEMIES)
+        spread_sum = torch_order_sum(ENEMY_SQUARED_SPREAD, b, i, x, y, team, known, px, py, mx, my)
+        grouping = 1 if math.sqrt(spread_sum / float(enemy_count)) >= ENEMY_SPREAD else 0
+    index = 0
+    index = index * LOW_RADIX + low
+    index = index * BIG_RADIX + big
+    index = index * REQUESTS_RADIX + requests
+    index = index * NEAR_RADIX + near
+    return index * GROUPING_RADIX + grouping
