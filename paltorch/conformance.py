@@ -3,7 +3,15 @@
 A trace (format ``paltorch-robocode-trace/1``, see ``tests/data/robocode/README.md``) holds the
 engine's per-turn snapshots of a battle whose robots ran fixed scripts. ``run_conformance`` runs
 every robot's script as the real ``ScriptBot`` did (robot-side semantics included), all traces
-in one batch, in float64, and compares every recorded turn and every event.
+in one batch, in float64, on the torch engine or the compiled (numba) one, and compares every
+recorded turn and every event.
+
+Robocode processes bullets and robots in a random order (spec §16). Where that order can change
+what the trace shows, the replay names the moment (``TraceReport.order_effects``), found from the
+trace and the arena themselves: a robot hit by two or more bullets in one turn (the energies in the
+BulletHit events; if the robot dies, which bullets hit and everything after) and a ram whose victim
+moved in the same turn (who is at fault, positions, energies). A trace that disagrees only inside
+such effects gets the verdict ``ORDER`` instead of ``FAIL``; ``passed`` stays strict.
 """
 
 from __future__ import annotations
@@ -33,9 +41,7 @@ _ROW_INDEX = {
     "gunHeat": 9,
 }
 _REQUIRED = ("battle", "robots", "row_columns")
-# Traces whose outcome depends on Robocode's random processing order (spec §8, §6.4), with why.
-# None of the public traces needs an entry: they were designed to be order independent.
-KNOWN_ORDER_EFFECTS: dict[str, str] = {}
+BACKENDS = ("torch", "numba")
 
 # Event fields compared, per type (numbers to the tolerance, the rest exactly). HitRobot energies
 # depend on the order in which Robocode moved the robots (trace README, d t=11): not compared.
@@ -53,6 +59,8 @@ _EVENT_FIELDS = {
     "RoundEnded": ("turns", "totalTurns"),
     "Message": ("sender", "message"),
 }
+# Event fields that depend on Robocode's bullet order when a robot is hit more than once in a turn.
+_ORDER_FIELDS = {"BulletHit": "energy"}
 
 
 def _num(v):
@@ -201,7 +209,9 @@ class TraceReport:
     bullet_max_error: float = 0.0
     bullet_mismatches: int = 0
     first_problems: list[str] = field(default_factory=list)
-    order_effect: str | None = None
+    order_effects: list[str] = field(default_factory=list)  # order-dependent moments of the replay
+    order_explained: int = 0  # disagreements within the reach of an order effect
+    unexplained: int = 0  # disagreements outside every order effect
 
     def passed(self, tolerance: float) -> bool:
         return (
@@ -212,6 +222,12 @@ class TraceReport:
             and self.bullet_mismatches == 0
             and self.bullet_max_error <= tolerance
         )
+
+    def verdict(self, tolerance: float) -> str:
+        """``PASS``; ``ORDER`` if every disagreement lies within an order effect; else ``FAIL``."""
+        if self.passed(tolerance):
+            return "PASS"
+        return "ORDER" if self.order_effects and self.unexplained == 0 else "FAIL"
 
     def note(self, text: str) -> None:
         if len(self.first_problems) < 8:
@@ -236,8 +252,19 @@ def _events_match(a: tuple, b: tuple, tol: float) -> bool:
     return True
 
 
-def _compare_events(expected: list[dict], got: list[dict], tol: float, report: TraceReport, who: str) -> None:
-    """Multiset comparison per (round, t, type), numbers to ``tol``."""
+def _without(key: tuple, typ: str) -> tuple:
+    """An event key with its order-dependent field (``_ORDER_FIELDS``) blanked."""
+    i = _EVENT_FIELDS[typ].index(_ORDER_FIELDS[typ])
+    return key[:i] + (None,) + key[i + 1 :]
+
+
+def _compare_events(rep: _Replay, expected: list[dict], got: list[dict], tol: float, who: str) -> None:
+    """Multiset comparison per (round, t, type), numbers to ``tol``.
+
+    An event left unmatched is matched again without its order-dependent field where the replay
+    found that field order dependent (``_Replay.order_fields``); such a match is an order disagreement.
+    """
+    report = rep.report
     groups: dict[tuple, list] = defaultdict(lambda: [[], []])
     for ev in expected:
         if ev["type"] in _EVENT_FIELDS:
@@ -245,9 +272,11 @@ def _compare_events(expected: list[dict], got: list[dict], tol: float, report: T
     for ev in got:
         groups[(ev.get("round", 0), ev["t"], ev["type"])][1].append(_event_key(ev))
     for key in sorted(groups):
+        r, t, typ = key
         exp, have = groups[key]
         report.events_expected += len(exp)
         left = list(have)
+        unmatched = []
         for e in exp:
             for i, h in enumerate(left):
                 if _events_match(e, h, tol):
@@ -255,10 +284,21 @@ def _compare_events(expected: list[dict], got: list[dict], tol: float, report: T
                     del left[i]
                     break
             else:
-                report.note(f"{who}: missing {key} {e} (got {have})")
+                unmatched.append(e)
+        for e in unmatched:
+            if typ in _ORDER_FIELDS and (r, t, e[0]) in rep.order_fields:
+                for i, h in enumerate(left):
+                    if h[0] == e[0] and _events_match(_without(e, typ), _without(h, typ), tol):
+                        rep.disagree(r, t, f"{who}: {key} {_ORDER_FIELDS[typ]} {e} (arena {h})", order=True)
+                        del left[i]
+                        break
+                else:
+                    rep.disagree(r, t, f"{who}: missing {key} {e} (got {have})")
+            else:
+                rep.disagree(r, t, f"{who}: missing {key} {e} (got {have})")
         report.events_extra += len(left)
         for h in left:
-            report.note(f"{who}: unexpected {key} {h}")
+            rep.disagree(r, t, f"{who}: unexpected {key} {h}")
 
 
 def _expected_bullets(trace: dict) -> dict[tuple, tuple]:
@@ -299,13 +339,121 @@ class _Replay:
         self.round = 0
         self.turns_before = 0  # battle turns of the earlier rounds
         self.finished = False
-        self.report = TraceReport(self.name, order_effect=KNOWN_ORDER_EFFECTS.get(self.name))
+        self.report = TraceReport(self.name)
+        self.diverge: dict[int, int] = {}  # round -> first turn whose outcome depends on Robocode's order
+        self.order_fields: set[tuple] = set()  # (round, t, victim name): BulletHit energies order dependent
+        self.effects: dict[tuple, str] = {}  # (round, t, what, who...) -> description
+        # from the trace: (round, t, victim) -> bullets that hit it, {(owner, power, heading)}; death turns
+        self.trace_hits, self.trace_deaths = _trace_hits_and_deaths(trace)
+        _trace_order_effects(self)
+
+    def order_effect(self, key: tuple, text: str, diverges: bool, victim: str | None = None) -> None:
+        """Records the order-dependent moment ``key = (round, t, ...)`` (a later record replaces the text):
+        ``diverges`` = everything from that turn on, else only ``victim``'s BulletHit energies of that turn."""
+        r, t = key[0], key[1]
+        if diverges:
+            self.diverge[r] = min(self.diverge.get(r, t), t)
+        if victim is not None:
+            self.order_fields.add((r, t, victim))
+        self.effects[key] = text
+
+    def effect_lines(self) -> list[str]:
+        out = []
+        for key in sorted(self.effects, key=lambda k: (k[0], k[1])):
+            where = f"r{key[0]} t={key[1]}" if self.rounds > 1 else f"t={key[1]}"
+            out.append(f"{where}: {self.effects[key]}")
+        return out
+
+    def disagree(self, r: int, t: int, text: str, order: bool = False) -> None:
+        """Counts and notes one disagreement, attributed to an order effect if it lies within one."""
+        if order or (r in self.diverge and t >= self.diverge[r]):
+            self.report.order_explained += 1
+            self.report.note("(order) " + text)
+        else:
+            self.report.unexplained += 1
+            self.report.note(text)
 
     def last_turn(self, decided: int) -> int:
         """The round's last turn: the end of the 150-turn tail, or where the recording stopped."""
         if decided >= 0:
             return min(decided + ROUND_TAIL_TURNS, 10**9 if self.natural else self.recorded)
         return 10**9 if self.natural else self.recorded
+
+
+def _trace_hits_and_deaths(trace: dict) -> tuple[dict, set]:
+    """The trace's bullet hits per (round, t, victim name) and its (round, t, name) deaths."""
+    hits: dict[tuple, list] = defaultdict(list)
+    deaths = set()
+    for robot in trace["robots"]:
+        for ev in robot["events"]:
+            r, t, typ = ev.get("round", 0), ev["t"], ev["type"]
+            bullet = ev.get("bullet") or {}
+            if typ == "HitByBullet":
+                _add_bullet(hits[(r, t, robot["name"])], (ev["name"], bullet.get("power"), bullet.get("heading")))
+            elif typ == "BulletHit":
+                _add_bullet(hits[(r, t, ev["name"])], (robot["name"], bullet.get("power"), bullet.get("heading")))
+            elif typ == "Death":
+                deaths.add((r, t, robot["name"]))
+            elif typ == "RobotDeath":
+                deaths.add((r, t, ev["name"]))
+    return hits, deaths
+
+
+def _add_bullet(bullets: list, bullet: tuple) -> None:
+    """Adds (owner, power, heading) unless the same bullet is there already (numbers to 1e-6; a
+    missing number matches any)."""
+    for known in bullets:
+        if known[0] == bullet[0] and all(
+            a is None or b is None or abs(a - b) < 1e-6 for a, b in zip(known[1:], bullet[1:], strict=True)
+        ):
+            return
+    bullets.append(bullet)
+
+
+def _bullet_effect(rep: _Replay, r: int, t: int, victim: str, bullets: list, died: bool) -> None:
+    """Two or more bullets hit ``victim`` in one turn: Robocode's random bullet order decides the energies
+    in the BulletHit events (each reports the energy after its own hit) and, if the victim dies, which
+    bullets hit at all (spec §6.4, §6.5, §16)."""
+    owners = ", ".join(sorted({b[0] for b in bullets}))
+    if died:
+        text = (f"{victim} was hit by {len(bullets)} bullets ({owners}) and died: which of them hit, the "
+                "BulletHit energies and everything from this turn on depend on the order in which Robocode "
+                "updates the bullets (spec §6.4, §16)")  # fmt: skip
+    else:
+        text = (f"{victim} was hit by {len(bullets)} bullets ({owners}): the energies in their BulletHit "
+                "events depend on the order in which Robocode updates the bullets (spec §6.4, §16)")  # fmt: skip
+    rep.order_effect((r, t, "bullets", victim), text, diverges=died, victim=victim)
+
+
+def _ram_effect(rep: _Replay, r: int, t: int, rammer: str, victim: str, mutual: bool) -> None:
+    """A ram whose victim moved in the same turn: Robocode's random robot order decides which robot is at
+    fault, where both end up and their energies (spec §8, §16)."""
+    first, second = sorted((rammer, victim))
+    what = f"{first} and {second} rammed each other" if mutual else f"{rammer} rammed {victim}, which moved too"
+    text = (f"{what}: who is at fault, the positions and the energies from this turn on depend on the order in "
+            "which Robocode moves the robots (spec §8, §16)")  # fmt: skip
+    rep.order_effect((r, t, "ram", first, second), text, diverges=True)
+
+
+def _trace_order_effects(rep: _Replay) -> None:
+    """The order effects that the trace alone shows: several bullets on one robot in one turn, and rams
+    (``HitRobot`` with ``atFault``) whose victim's row moved in that turn or which was at fault too."""
+    for (r, t, victim), bullets in rep.trace_hits.items():
+        if len(bullets) >= 2:
+            _bullet_effect(rep, r, t, victim, bullets, (r, t, victim) in rep.trace_deaths)
+    index = {name: j for j, name in enumerate(rep.names)}
+    at_fault = set()
+    for j, robot in enumerate(rep.trace["robots"]):
+        for ev in robot["events"]:
+            if ev["type"] == "HitRobot" and ev.get("atFault"):
+                at_fault.add((ev.get("round", 0), ev["t"], j, index.get(ev["name"], -1)))
+    for r, t, j, v in sorted(at_fault):
+        if v < 0:
+            continue
+        now, before = rep.rows[v].get((r, t)), rep.rows[v].get((r, t - 1))
+        moved = now is not None and before is not None and (now[2] != before[2] or now[3] != before[3])
+        if moved or any(a[:3] == (r, t, v) for a in at_fault):
+            _ram_effect(rep, r, t, rep.names[j], rep.names[v], (r, t, v, j) in at_fault)
 
 
 def _build_batch(replays: list[_Replay]) -> tuple:
@@ -361,18 +509,23 @@ def _compare_rows(rep: _Replay, i: int, snap: dict, tol: float) -> None:
                 if err > rep.report.max_error[q]:
                     rep.report.max_error[q] = err
                 if err > tol:
-                    rep.report.note(
-                        f"{rep.names[j]} r{rep.round} t={t} {k}: arena {snap[k][i][j]!r} trace {row[_ROW_INDEX[k]]!r}"
+                    rep.disagree(
+                        rep.round,
+                        t,
+                        f"{rep.names[j]} r{rep.round} t={t} {k}: arena {snap[k][i][j]!r} trace {row[_ROW_INDEX[k]]!r}",
                     )
         if STATE_NAMES[snap["state"][i][j]] != row[1]:
             rep.report.state_mismatches += 1
-            rep.report.note(
-                f"{rep.names[j]} r{rep.round} t={t} state: arena {STATE_NAMES[snap['state'][i][j]]} trace {row[1]}"
+            rep.disagree(
+                rep.round,
+                t,
+                f"{rep.names[j]} r{rep.round} t={t} state: arena {STATE_NAMES[snap['state'][i][j]]} trace {row[1]}",
             )
 
 
-def _record_events(rep: _Replay, i: int, t: int, ev, state, alive0: list[bool], decided_now: bool) -> None:
-    """Turns battle ``i``'s TurnEvents of turn ``t`` into Robocode-like per-robot events."""
+def _record_events(rep: _Replay, i: int, t: int, ev, state, alive0: list[bool], decided_now: bool, before) -> None:
+    """Turns battle ``i``'s TurnEvents of turn ``t`` into Robocode-like per-robot events and notes the turn's
+    order effects (``before``: the snapshot before the turn)."""
     nb = len(rep.bots)
     names = rep.names
     r = rep.round
@@ -383,12 +536,7 @@ def _record_events(rep: _Replay, i: int, t: int, ev, state, alive0: list[bool], 
         if running[j]:
             out[j].append({"round": r, "t": t, "type": typ, **fields_})
 
-    g = {k: ev[k][i] for k in (
-        "scanned", "scan_bearing", "scan_distance", "wall_hit", "wall_bearing", "ram_victim", "ram_bearing",
-        "ram_victim_bearing", "bullet_victim", "bullet_owner", "bullet_power", "bullet_hit_bearing", "bullet_missed",
-        "bullet_hit_bullet", "bullet_hit_x", "bullet_hit_y", "bullet_x", "bullet_y", "bullet_flew", "fired_slot",
-        "message", "died",
-    )}  # fmt: skip
+    g = {k: ev[k][i] for k in _EVENT_TENSORS}
     energy, heading, velocity = state["energy"][i], state["heading"][i], state["velocity"][i]
     alive, team = state["alive"][i], state["team"][i]
     for j in range(nb):
@@ -415,7 +563,8 @@ def _record_events(rep: _Replay, i: int, t: int, ev, state, alive0: list[bool], 
         p = g["bullet_power"][k]
         v = g["bullet_victim"][k]
         if v >= 0:
-            add(o, "BulletHit", name=names[v], energy=energy[v], bx=g["bullet_hit_x"][k], by=g["bullet_hit_y"][k])
+            add(o, "BulletHit", name=names[v], energy=g["bullet_hit_energy"][k], bx=g["bullet_hit_x"][k],
+                by=g["bullet_hit_y"][k])  # fmt: skip
             add(v, "HitByBullet", name=names[o], bearing=g["bullet_hit_bearing"][k], power=p)
             st = "HIT_VICTIM"
         elif g["bullet_missed"][k]:
@@ -446,13 +595,35 @@ def _record_events(rep: _Replay, i: int, t: int, ev, state, alive0: list[bool], 
                 add(j, "RoundEnded", turns=t, totalTurns=rep.turns_before + t)
                 if alive[j]:
                     add(j, "Win")
+    _arena_order_effects(rep, i, t, g, state, before)
+
+
+def _arena_order_effects(rep: _Replay, i: int, t: int, g: dict, state, before) -> None:
+    """The order effects of the arena's turn ``t`` (joined with the trace's view of the same turn)."""
+    r, names, nb = rep.round, rep.names, len(rep.bots)
+    hits: dict[int, list] = defaultdict(list)
+    for k in range(nb * state["per"]):
+        v = g["bullet_victim"][k]
+        if v >= 0:
+            _add_bullet(hits[v], (names[g["bullet_owner"][k]], g["bullet_power"][k], g["bullet_heading"][k]))
+    for v, bullets in hits.items():
+        both = list(rep.trace_hits.get((r, t, names[v]), []))
+        for bullet in bullets:
+            _add_bullet(both, bullet)
+        if len(both) >= 2:
+            _bullet_effect(rep, r, t, names[v], both, g["died"][v] or (r, t, names[v]) in rep.trace_deaths)
+    x, y = state["x"][i], state["y"][i]
+    for j in range(nb):
+        v = g["ram_victim"][j]
+        if v >= 0 and (x[v] != before["x"][i][v] or y[v] != before["y"][i][v] or g["ram_victim"][v] >= 0):
+            _ram_effect(rep, r, t, names[j], names[v], g["ram_victim"][v] == j)
 
 
 _EVENT_TENSORS = (
     "scanned", "scan_bearing", "scan_distance", "wall_hit", "wall_bearing", "ram_victim", "ram_bearing",
-    "ram_victim_bearing", "bullet_victim", "bullet_owner", "bullet_power", "bullet_hit_bearing", "bullet_missed",
-    "bullet_hit_bullet", "bullet_hit_x", "bullet_hit_y", "bullet_x", "bullet_y", "bullet_flew", "fired_slot",
-    "message", "died",
+    "ram_victim_bearing", "bullet_victim", "bullet_owner", "bullet_power", "bullet_heading", "bullet_hit_bearing",
+    "bullet_missed", "bullet_hit_bullet", "bullet_hit_x", "bullet_hit_y", "bullet_hit_energy", "bullet_x",
+    "bullet_y", "bullet_flew", "fired_slot", "message", "died",
 )  # fmt: skip
 
 
@@ -471,8 +642,24 @@ def _snapshot(state) -> dict:
     }
 
 
-def run_conformance(paths: list[str | Path], tolerance: float = 1e-9) -> list[TraceReport]:
-    """Replays the traces ``paths`` in one batch; returns one report per trace."""
+def _engine(backend: str) -> tuple:
+    """(step, start_round) of ``backend``: the torch engine or the compiled one (``paltorch.compiled.arena``)."""
+    if backend == "torch":
+        return step, start_round
+    if backend == "numba":
+        from paltorch.compiled.arena.spawn import start_round_state
+        from paltorch.compiled.arena.step import step_state
+
+        return step_state, start_round_state
+    raise ValueError(f"unknown backend {backend!r} (allowed: {', '.join(BACKENDS)})")
+
+
+def run_conformance(paths: list[str | Path], tolerance: float = 1e-9, backend: str = "torch") -> list[TraceReport]:
+    """Replays the traces ``paths`` in one batch on ``backend`` (``BACKENDS``); one report per trace.
+
+    An unknown backend, no paths or a bad trace file raise ``ValueError``.
+    """
+    step_fn, start_round_fn = _engine(backend)
     traces = [load_trace(p) for p in paths]
     if not traces:
         raise ValueError("no trace files given")
@@ -515,10 +702,10 @@ def run_conformance(paths: list[str | Path], tolerance: float = 1e-9) -> list[Tr
                 setattr(c, mask, torch.tensor(given[f]))
         alive0 = state.alive.tolist()
         was_over = state.round_over.tolist()
-        state, ev = step(state, c)
+        state, ev = step_fn(state, c)
         now = state.time.tolist()
         ev_lists = {k: getattr(ev, k).tolist() for k in _EVENT_TENSORS}
-        st_lists = {k: getattr(state, k).tolist() for k in ("energy", "heading", "velocity", "alive", "team")}
+        st_lists = {k: getattr(state, k).tolist() for k in ("energy", "heading", "velocity", "alive", "team", "x", "y")}
         st_lists["per"] = state.bullets_per_robot
         decided_now = state.round_over.tolist()
         for i, rep in enumerate(replays):
@@ -526,7 +713,7 @@ def run_conformance(paths: list[str | Path], tolerance: float = 1e-9) -> list[Tr
                 continue
             d = state.decided_turn[i].item()
             if d < 0 or now[i] <= d + ROUND_TAIL_HALT_TURNS:
-                _record_events(rep, i, now[i], ev_lists, st_lists, alive0[i], decided_now[i] and not was_over[i])
+                _record_events(rep, i, now[i], ev_lists, st_lists, alive0[i], decided_now[i] and not was_over[i], snap)
         restart = torch.zeros(b, dtype=torch.bool)
         for i, rep in enumerate(replays):
             if rep.finished:
@@ -543,11 +730,12 @@ def run_conformance(paths: list[str | Path], tolerance: float = 1e-9) -> list[Tr
                 else:
                     rep.finished = True
         if bool(restart.any()):
-            state = start_round(state, restart, positions)
+            state = start_round_fn(state, restart, positions)
     for rep in replays:
         for j, robot in enumerate(rep.trace["robots"]):
-            _compare_events(robot["events"], rep.events[j], tolerance, rep.report, rep.names[j])
+            _compare_events(rep, robot["events"], rep.events[j], tolerance, rep.names[j])
         _compare_bullets(rep, tolerance)
+        rep.report.order_effects = rep.effect_lines()
     return [r.report for r in replays]
 
 
@@ -560,23 +748,26 @@ def _compare_bullets(rep: _Replay, tol: float) -> None:
         got = rep.bullets.get(key)
         if got is None or got[0] != st:
             rep.report.bullet_mismatches += 1
-            rep.report.note(f"bullet {key}: trace {st} ({x}, {y}) arena {got}")
+            rep.disagree(key[0], key[1], f"bullet {key}: trace {st} ({x}, {y}) arena {got}")
             continue
         err = max(abs(got[1] - x), abs(got[2] - y))
         rep.report.bullet_max_error = max(rep.report.bullet_max_error, err)
+        if err > tol:
+            rep.disagree(key[0], key[1], f"bullet {key}: trace ({x}, {y}) arena ({got[1]}, {got[2]})")
     for key in rep.bullets:
         if (key[0], key[1]) in recorded_t and key not in expected:
             rep.report.bullet_mismatches += 1
-            rep.report.note(f"bullet {key}: arena {rep.bullets[key]} not in trace")
+            rep.disagree(key[0], key[1], f"bullet {key}: arena {rep.bullets[key]} not in trace")
 
 
 def format_reports(reports: list[TraceReport], tolerance: float) -> str:
-    """A table: per trace the largest errors, event and bullet agreement, PASS / FAIL."""
+    """A table: per trace the largest errors, event and bullet agreement, PASS / ORDER / FAIL; under a trace
+    that does not pass, its order effects and first problems."""
     head = f"{'trace':24s} {'x':>8s} {'y':>8s} {'heading':>8s} {'velocity':>8s} {'energy':>8s} {'gunHeat':>8s}  {'events':>11s} {'bullets':>11s}  result"
     lines = [head, "-" * len(head)]
     for r in reports:
         e = r.max_error
-        verdict = "PASS" if r.passed(tolerance) else ("ORDER" if r.order_effect else "FAIL")
+        verdict = r.verdict(tolerance)
         lines.append(
             f"{r.name:24s} "
             + " ".join(f"{e[q]:8.1e}" for q in ROW_QUANTITIES)
@@ -584,8 +775,14 @@ def format_reports(reports: list[TraceReport], tolerance: float) -> str:
             + (f" (+{r.events_extra} extra events)" if r.events_extra else "")
             + (f" (state mismatches: {r.state_mismatches})" if r.state_mismatches else "")
         )
-        if verdict == "ORDER":
-            lines.append(f"    Robocode order effect: {r.order_effect}")
         if verdict != "PASS":
+            lines.extend(f"    Robocode order effect: {e}" for e in r.order_effects)
+            if verdict == "ORDER":
+                lines.append(
+                    f"    all {r.order_explained} disagreements lie within these effects: Robocode's random order "
+                    "decides them (spec §16), a deterministic engine cannot replay them"
+                )
+            elif r.order_explained:
+                lines.append(f"    ({r.order_explained} disagreements within order effects, {r.unexplained} outside)")
             lines.extend("    " + p for p in r.first_problems)
     return "\n".join(lines)
