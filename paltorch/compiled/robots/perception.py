@@ -14,6 +14,9 @@ the torch functions, expression by expression. What differs, and why:
   ``programs.start_round``.
 - Where torch evaluates a formula for every pair and masks it afterwards (``torch.where``), the
   loops evaluate it only where the mask holds; the masked-out values were never used.
+- Loops call only helpers of scalars (``_member``, ``_term``): a call that numba does not inline
+  and that takes arrays costs an atomic reference-count increment and decrement per array
+  (measured: 0.25 us per call of an 8-array term, 30x the term itself).
 - The functions take the arrays they read, not the layout's namedtuples: every numba function
   whose signature holds a namedtuple of ~50 arrays costs about 1.5 s of compile time per such
   argument (measured with numba 0.68: a trivial function of 4 of them, 6 s). Array names: ``x, y, team`` the
@@ -47,29 +50,33 @@ def relations(b: int, i: int, j: int, team) -> tuple[bool, bool]:
 
 
 @jit
-def _selected(b: int, i: int, j: int, team, known, which: int) -> bool:
-    """``p.known & which`` for one pair; ``which`` is ``ENEMIES`` or ``MATES``."""
-    if not known[b, i, j]:
-        return False
-    enemy, mate = relations(b, i, j, team)
-    return enemy if which == ENEMIES else mate
+def _member(which: int, i: int, j: int, team_i: int, team_j: int) -> bool:
+    """Robot j is in observer i's ``which`` (``ENEMIES`` / ``MATES``) of ``relations``; scalars only."""
+    if which == ENEMIES:
+        return team_i != team_j
+    return team_i == team_j and i != j
 
 
 @jit
-def _term(kind: int, b: int, i: int, j: int, x, y, team, known, px, py, cx: float, cy: float) -> float:
-    """Robot j's term of a masked sum of observer i (the torch expression before ``.sum(-1)``)."""
+def _term(kind: int, i: int, j: int, team_i: int, team_j: int, known: bool, xj: float, yj: float, xi: float,
+          yi: float, cx: float, cy: float) -> float:  # fmt: skip
+    """Robot j's term of a masked sum of observer i (the torch expression before ``.sum(-1)``).
+
+    Scalars only (``xj, yj`` the track, ``xi, yi`` the observer's centre), so that calling it in a
+    loop costs no array reference counting.
+    """
     enemies = kind == ENEMY_X or kind == ENEMY_Y or kind == ENEMY_SQUARED_SPREAD
-    sel = _selected(b, i, j, team, known, ENEMIES if enemies else MATES)
+    sel = known and _member(ENEMIES if enemies else MATES, i, j, team_i, team_j)
     if kind == ENEMY_X or kind == MATE_X:
-        return px[b, i, j] * (1.0 if sel else 0.0)  # (p.x * w)
+        return xj * (1.0 if sel else 0.0)  # (p.x * w)
     if kind == ENEMY_Y or kind == MATE_Y:
-        return py[b, i, j] * (1.0 if sel else 0.0)
+        return yj * (1.0 if sel else 0.0)
     if not sel:
         return 0.0  # torch.where(mask, value, 0.0)
     if kind == MATE_DISTANCE:
-        return distances_to_tracks(b, i, j, x, y, px, py)
-    dx = px[b, i, j] - cx
-    dy = py[b, i, j] - cy
+        return fdlibm.hypot(xj - xi, yj - yi)  # distances_to_tracks
+    dx = xj - cx
+    dy = yj - cy
     return dx * dx + dy * dy  # (p.x - mx) ** 2 + (p.y - my) ** 2
 
 
@@ -89,6 +96,7 @@ def torch_order_sum(kind: int, b: int, i: int, x, y, team, known, px, py, cx: fl
     vectors = n // _SIMD_WIDTH
     tail = n - vectors * _SIMD_WIDTH
     grouped = vectors // _ILP * _ILP  # vectors added round-robin into the 4 accumulators
+    team_i, xi, yi = team[b, i], x[b, i], y[b, i]
     total = 0.0
     a0 = 0.0
     a1 = 0.0
@@ -101,7 +109,7 @@ def torch_order_sum(kind: int, b: int, i: int, x, y, team, known, px, py, cx: fl
         else:
             lane, v = divmod(step - tail, vectors)
             j = v * _SIMD_WIDTH + lane
-        value = _term(kind, b, i, j, x, y, team, known, px, py, cx, cy)
+        value = _term(kind, i, j, team_i, team[b, j], known[b, i, j], px[b, i, j], py[b, i, j], xi, yi, cx, cy)
         if step < tail:
             total += value
             continue
@@ -131,7 +139,7 @@ def _count(b: int, i: int, team, known, which: int) -> int:
     """``(p.known & which).sum(-1)`` of observer i."""
     count = 0
     for j in range(team.shape[1]):
-        if _selected(b, i, j, team, known, which):
+        if known[b, i, j] and _member(which, i, j, team[b, i], team[b, j]):
             count += 1
     return count
 
@@ -216,8 +224,8 @@ def closest(b: int, i: int, x, y, team, known, px, py, which: int) -> int:
     best = -1
     best_d = math.inf
     for j in range(x.shape[1]):
-        if _selected(b, i, j, team, known, which):
-            d = distances_to_tracks(b, i, j, x, y, px, py)
+        if known[b, i, j] and _member(which, i, j, team[b, i], team[b, j]):
+            d = fdlibm.hypot(px[b, i, j] - x[b, i], py[b, i, j] - y[b, i])  # distances_to_tracks
             if best < 0 or d < best_d:
                 best = j
                 best_d = d

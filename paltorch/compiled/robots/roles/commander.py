@@ -13,7 +13,7 @@ import numpy as np
 from paltorch.compiled.arena import fdlibm
 from paltorch.compiled.arena.angles import normal_relative_angle
 from paltorch.compiled.arena.jit import jit
-from paltorch.compiled.robots.perception import ENEMIES, closest, relations
+from paltorch.compiled.robots.perception import ENEMIES, closest
 from paltorch.robots.roles.commander import (
     HELP_ATTACKER,
     LAST_SHOOTER,
@@ -51,7 +51,7 @@ def most_named_target(b: int, i: int, team, alive, named_target, named_time) -> 
         count = 0
         latest = 0
         for j in range(n):
-            _, mate = relations(b, i, j, team)
+            mate = j != i and team[b, j] == team[b, i]  # relations
             if named_target[b, i, j] == target and mate and alive[b, j]:
                 if count == 0 or named_time[b, i, j] > latest:
                     latest = named_time[b, i, j]
