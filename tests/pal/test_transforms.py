@@ -79,7 +79,7 @@ def test_personalities_per_battle():
 def test_inside_transformed_env():
     b = 3
     pers = {"commander": [["FN", "none"]] * b, "driver": [["TN", "none"]] * b, "gunner": [["FS", "none"]] * b}
-    env = TransformedEnv(BattleEnv(num_battles=b, opponent="learning", seed=4), PersonalityReward(pers))
+    env = TransformedEnv(BattleEnv(num_battles=b, opponent="learning", seed=4, backend="torch"), PersonalityReward(pers))
     check_env_specs(env)
     assert ("commander", "reward_base") in env.reward_keys
     torch.manual_seed(0)

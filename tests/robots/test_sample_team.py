@@ -151,7 +151,7 @@ def test_commands_are_in_the_battle_dtype():
 
     from paltorch.envs import BattleEnv
 
-    env = BattleEnv(num_battles=3, opponent="static", seed=1)
+    env = BattleEnv(num_battles=3, opponent="static", seed=1, backend="torch")
     td = env.reset()
     for _ in range(120):  # the leader's ahead / back loop has turned at least once
         td = env.rand_step(td)["next"]

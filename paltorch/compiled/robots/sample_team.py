@@ -30,7 +30,7 @@ from paltorch.arena.commands import NO_MESSAGE
 from paltorch.arena.constants import HALF_PI
 from paltorch.compiled.arena.angles import normal_relative_angle_degrees, to_degrees, to_radians
 from paltorch.compiled.arena.fdlibm import atan2
-from paltorch.compiled.arena.jit import jit
+from paltorch.compiled.arena.jit import jit, jit_inline
 from paltorch.compiled.arena.rng import PROGRAM, stream_key, uniform_of_key
 from paltorch.robots.sample_team import (
     _NEVER,
@@ -62,7 +62,7 @@ def fresh(time: int, now: int) -> bool:
     return time > now - MAX_EVENT_STACK
 
 
-@jit
+@jit_inline
 def idle_commands(b, nxt) -> None:
     """``Commands.idle`` in every robot's row of battle ``b``: nothing set, values 0, no message."""
     for i in range(nxt.distance.shape[1]):
@@ -90,7 +90,7 @@ def idle_commands(b, nxt) -> None:
         nxt.message[b, i] = NO_MESSAGE
 
 
-@jit
+@jit_inline
 def start_round(b, sam, nxt, st) -> None:
     """``SampleTeamPrograms.start_round`` for battle ``b``: fresh programs (``believed_mate`` is kept)
     and their first ``execute()`` at time 0: each leader's ``setTurnRadarRight(10000); ahead(100)``."""
@@ -124,7 +124,7 @@ def start_round(b, sam, nxt, st) -> None:
             nxt.set_distance[b, i] = True
 
 
-@jit
+@jit_inline
 def after_turn(b, st, ev, sam, nxt) -> None:
     """``SampleTeamPrograms.after_turn`` for battle ``b``: the events of the last turn in, the commands of
     this robot time out (every robot's row of ``nxt``). The droids read the leaders' last messages first."""

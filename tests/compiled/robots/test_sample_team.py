@@ -44,7 +44,7 @@ VALUE_FLAGS = {
 
 def capture(seed: int, robocode_names: bool, turns: int, every: int):
     """``(programs before after_turn, state after the turn, events)`` every ``every`` turns of a random rollout."""
-    env = BattleEnv(num_battles=B, opponent="static", seed=seed, robocode_names=robocode_names)
+    env = BattleEnv(num_battles=B, opponent="static", seed=seed, robocode_names=robocode_names, backend="torch")
     g = torch.Generator().manual_seed(seed)
     td = env.reset()
     cases = []
