@@ -221,7 +221,7 @@ def _start_round(rec: Record, step: int, env: BattleEnv, ended: PalPrograms, res
 
 @pytest.fixture(scope="module")
 def rollout() -> Record:
-    env = BattleEnv(num_battles=B, opponent=["static", "learning"] * 3, seed=11)
+    env = BattleEnv(num_battles=B, opponent=["static", "learning"] * 3, seed=11, backend="torch")
     tac = layout.tactics_values(env.tactics)
     g = torch.Generator().manual_seed(5)
     rec = Record()
@@ -275,7 +275,7 @@ def test_half_turn_flips_are_rare_and_only_half_turns(rollout):
 
 def test_start_round_gives_the_programs_of_a_new_instance():
     """``start_round`` of one battle: ``PalPrograms.__init__`` / ``Perception.empty`` values, the others untouched."""
-    env = BattleEnv(num_battles=3, opponent="learning", seed=2)
+    env = BattleEnv(num_battles=3, opponent="learning", seed=2, backend="torch")
     env.reset()
     g = torch.Generator().manual_seed(1)
     used = _clone(env.pal)
