@@ -8,7 +8,38 @@ lets a division by zero give inf / NaN as in Java instead of raising.
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
+
 import numba
 
 jit = numba.njit(cache=True, fastmath=False, error_model="numpy")  # per-battle scalar functions
 jit_parallel = numba.njit(cache=True, fastmath=False, error_model="numpy", parallel=True)  # prange over battles
+# Per-battle functions that take the state namedtuples (ArenaArrays has ~50 arrays): inlined into
+# their caller at numba-IR level. Compiled on its own, each such function costs 1-3 s of compile
+# time whatever its size (its signature is hundreds of flattened arguments); inlined, a kernel pays
+# that once.
+jit_inline = numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always")
+
+# Kernels over a range of battles release the GIL, so that ``over_battles`` runs them on threads.
+# (A numba ``prange`` kernel that takes these namedtuples takes minutes to compile: measured 165 s
+# for a trivial body on this machine, against about 10 s for this serial form.)
+jit_nogil = numba.njit(cache=True, fastmath=False, error_model="numpy", nogil=True)
+
+_POOL: list[ThreadPoolExecutor] = []
+
+
+def over_battles(kernel, num_battles: int, *args) -> None:
+    """``kernel(*args, lo, hi)`` over battles ``[0, num_battles)`` split into ``numba.get_num_threads()``
+    contiguous ranges, run on that many threads (battles are independent, so the result is the
+    same for every thread count)."""
+    threads = min(numba.get_num_threads(), num_battles)
+    if threads <= 1:
+        kernel(*args, 0, num_battles)
+        return
+    if not _POOL:
+        _POOL.append(ThreadPoolExecutor(max_workers=numba.config.NUMBA_NUM_THREADS))
+    bounds = [num_battles * t // threads for t in range(threads + 1)]
+    futures = [_POOL[0].submit(kernel, *args, bounds[t], bounds[t + 1]) for t in range(1, threads)]
+    kernel(*args, bounds[0], bounds[1])
+    for f in futures:
+        f.result()
