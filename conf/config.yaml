@@ -16,7 +16,7 @@ defaults:
   - debug: null           # debug=fast: a tiny preset for tests and CI
 
 seed: 0                   # seed of every random stream (start positions, programs, exploration)
-threads: null             # torch intra-op threads (null: torch's default; joblib workers use 1)
+threads: null             # threads of torch and of the compiled engine (null: torch's default; joblib workers use 1)
 resume: false             # true: continue the run in hydra.run.dir; or a run folder to continue
 run_name: ${opponent.name}-C_${commander.name}-D_${driver.name}-G_${gunner.name}  # folder name of the run
 out_dir: ${hydra:runtime.output_dir}  # where results go (Hydra's output folder)

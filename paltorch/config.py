@@ -13,7 +13,7 @@ import typing
 from dataclasses import dataclass, field
 from typing import Any
 
-from paltorch.arena.config import BACKENDS
+from paltorch.arena.config import BACKENDS, check_engine, default_backend
 from paltorch.arena.constants import (
     DEFAULT_BATTLEFIELD_HEIGHT,
     DEFAULT_BATTLEFIELD_WIDTH,
@@ -51,7 +51,7 @@ class ArenaSettings:
     dtype: str = "float64"  # float64 (trace-exact) or float32
     device: str = "cpu"  # torch device
     robocode_names: bool = True  # the static opponent uses Robocode 1.9.3.9's robot names
-    backend: str = "torch"  # arena geometry: torch (batched) or pymunk (the slow reference, for checking)
+    backend: str | None = None  # engine: numba (compiled, CPU), torch (batched tensors, CUDA), pymunk; None: numba on CPU
 
 
 @dataclass
@@ -161,7 +161,7 @@ class TrainConfig:
     experiment: ExperimentSettings = field(default_factory=ExperimentSettings)
     logger: LoggerSettings = field(default_factory=LoggerSettings)
     seed: int = 0  # seed of every random stream
-    threads: int | None = None  # torch intra-op threads (None: torch's default)
+    threads: int | None = None  # threads of torch and of the compiled engine (None: their defaults)
     resume: Any = False  # false, true (continue the run in the output folder) or a run folder
     out_dir: str = "outputs/run"  # where the run writes (train.py sets Hydra's output folder)
     run_name: str = "run"  # name of the run folder (conf/config.yaml derives it from the case)
@@ -239,7 +239,12 @@ def validate(cfg: TrainConfig) -> TrainConfig:
     ):
         raise ConfigError(f"arena.gun_cooling_rate must be a number > 0, got {a.gun_cooling_rate!r}")
     _choice("arena.dtype", a.dtype, DTYPES)
-    _choice("arena.backend", a.backend, BACKENDS)
+    if a.backend is not None:
+        _choice("arena.backend", a.backend, BACKENDS)
+    try:
+        check_engine(a.backend or default_backend(a.device), a.device, a.dtype)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
     for role in ROLES:
         _choice(role, getattr(cfg, role).name, PERSONALITIES)
     _choice("opponent", cfg.opponent.name, OPPONENTS)

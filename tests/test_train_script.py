@@ -103,6 +103,10 @@ def test_multirun(tmp_path, launcher):
         (["experiment.rounds=0"], "error: experiment.rounds must be an integer >= 1, got 0"),
         (["experiment.epoch_rounds=9"], "error: experiment.epoch_rounds must be <= experiment.rounds (4), got 9"),
         (["resume=/nonexistent/run"], "error: resume: '/nonexistent/run' is not a paltorch run folder"),
+        (["arena.backend=jax"], "error: arena.backend must be one of ['numba', 'torch', 'pymunk'], got 'jax'"),
+        (["arena.backend=numba", "arena.device=cuda"], "error: arena.device='cuda' but this torch has no CUDA"),
+        (["arena.device=gpu"], "error: arena.device must be a torch device such as 'cpu' or 'cuda', got 'gpu'"),
+        (["arena.dtype=float32"], "error: arena.backend=numba computes in float64 only"),
     ],
 )
 def test_bad_input_is_one_line(tmp_path, args, message):

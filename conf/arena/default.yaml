@@ -9,4 +9,4 @@ max_round_turns: null     # truncate a round after this many turns (null: never;
 dtype: float64            # float64 (exact to the real engine's traces) or float32
 device: cpu               # torch device, e.g. cuda
 robocode_names: true      # MyFirstLeader names its team by Robocode 1.9.3.9's numbered names, as in the real engine
-# backend: torch          # arena geometry: torch (batched) or pymunk (the pymunk reference, slow; for checking)
+backend: null             # engine: numba (compiled, CPU, float64), torch (batched tensors; the CUDA engine), pymunk (reference geometry, slow); null: numba on CPU, torch on CUDA

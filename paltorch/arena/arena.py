@@ -17,9 +17,10 @@ from paltorch.arena.step import TORCH_GEOMETRY, Geometry, step
 
 
 def make_geometry(backend: str = "torch") -> Geometry:
-    """The ``Geometry`` of a backend: ``"torch"`` (batched) or ``"pymunk"`` (the reference, one space per battle)."""
+    """The ``Geometry`` of the torch engine for a backend: ``"torch"`` (batched) or ``"pymunk"`` (the
+    reference, one space per battle); ``"numba"`` runs no torch geometry (the batched one is returned)."""
     check_backend(backend)
-    if backend == "torch":
+    if backend in ("torch", "numba"):
         return TORCH_GEOMETRY
     from paltorch.arena.pymunk_backend import PymunkGeometry
 
@@ -151,12 +152,23 @@ class Arena:
         )
 
     def step(self, state: ArenaState, commands: Commands, validate: bool = True) -> tuple[ArenaState, TurnEvents]:
-        """One turn (see ``paltorch.arena.step.step``), with the config's geometry backend."""
+        """One turn (see ``paltorch.arena.step.step``), with the config's backend."""
+        if self.config.backend == "numba":
+            from paltorch.compiled.arena.step import step_state
+
+            if validate:
+                commands.validate()
+            return step_state(state, commands)
         return step(state, commands, validate, self.geometry)
 
     def next_round(self, state: ArenaState, mask: Tensor | None = None) -> ArenaState:
         """Starts the next round in the battles ``mask`` (default: those whose round is done)."""
-        return start_round(state, state.round_done if mask is None else mask)
+        mask = state.round_done if mask is None else mask
+        if self.config.backend == "numba":
+            from paltorch.compiled.arena.spawn import start_round_state
+
+            return start_round_state(state, mask)
+        return start_round(state, mask)
 
 
 __all__ = [

@@ -18,7 +18,9 @@ from paltorch.arena.constants import (
 )
 
 _DTYPES = {"float64": torch.float64, "float32": torch.float32}
-BACKENDS = ("torch", "pymunk")  # who answers the geometric questions (paltorch.arena.step.Geometry)
+# numba: the compiled per-battle engine (paltorch.compiled, CPU, float64); torch: this batched tensor
+# engine (the reference, and the one for CUDA); pymunk: the torch engine with pymunk's geometry.
+BACKENDS = ("numba", "torch", "pymunk")
 
 
 def _paper_teams() -> list[int | None]:
@@ -43,8 +45,10 @@ class ArenaConfig:
         dtype: ``"float64"`` (trace-exact) or ``"float32"`` (faster, not trace-exact).
         device: torch device.
         seed: seed of the battles' random streams.
-        backend: ``"torch"`` (the batched geometry) or ``"pymunk"`` (the pymunk reference,
-            ``paltorch.arena.pymunk_backend``; slow, for checking).
+        backend: ``"torch"`` (this batched engine), ``"numba"`` (the compiled engine,
+            ``paltorch.compiled``; ``Arena.step`` then copies the state in and out, a convenience:
+            ``paltorch.compiled.engine`` steps its own buffers in place) or ``"pymunk"`` (the torch
+            engine with the pymunk reference geometry, ``paltorch.arena.pymunk_backend``; slow).
     """
 
     num_battles: int = 1
@@ -86,6 +90,7 @@ class ArenaConfig:
         if self.dtype not in _DTYPES:
             raise ValueError(f"arena.dtype must be one of {sorted(_DTYPES)}, got {self.dtype!r}")
         check_backend(self.backend)
+        check_engine(self.backend, self.device, self.dtype)
 
     @property
     def torch_dtype(self) -> torch.dtype:
@@ -118,3 +123,26 @@ def check_backend(backend: str) -> None:
     """Raises ``ValueError`` for a geometry backend other than those in ``BACKENDS``."""
     if backend not in BACKENDS:
         raise ValueError(f"arena.backend must be one of {list(BACKENDS)}, got {backend!r}")
+
+
+def default_backend(device: str) -> str:
+    """The engine a device gets when none is named: ``numba`` on the CPU, ``torch`` elsewhere."""
+    return "numba" if str(device).split(":")[0] == "cpu" else "torch"
+
+
+def check_engine(backend: str, device: str, dtype: str) -> None:
+    """Raises ``ValueError`` (one line naming the key) for a device torch lacks or a backend that cannot
+    run on it: numba runs on the CPU in float64 only."""
+    try:
+        kind = torch.device(device).type
+    except (RuntimeError, TypeError):
+        raise ValueError(f"arena.device must be a torch device such as 'cpu' or 'cuda', got {device!r}") from None
+    if kind == "cuda" and not torch.cuda.is_available():
+        raise ValueError(
+            f"arena.device={device!r} but this torch has no CUDA (torch.cuda.is_available() is False); "
+            "use arena.device=cpu"
+        )
+    if backend == "numba" and kind != "cpu":
+        raise ValueError(f"arena.backend=numba runs on the CPU only; arena.device={device!r} needs arena.backend=torch")
+    if backend == "numba" and dtype != "float64":
+        raise ValueError(f"arena.backend=numba computes in float64 only; arena.dtype={dtype!r} needs arena.backend=torch")

@@ -35,6 +35,7 @@ from torchrl.data import Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
 from paltorch.arena import ArenaConfig, ArenaState, make_geometry, start_round, step
+from paltorch.arena.config import default_backend
 from paltorch.robots.lineup import Lineup, check_kinds
 from paltorch.robots.perception import NUM_STATES
 from paltorch.robots.programs import NUM_ACTIONS, ROLES, PalPrograms
@@ -43,6 +44,7 @@ from paltorch.robots.tactics import Tactics
 
 OPPONENTS = ("static", "learning")
 NUM_TEAMS = 2
+ROUND_FIGURES = ("energy_start", "energy_final", "turns_fought", "shots", "hits", "teammate_hits")  # "robots" group
 
 
 class BattleEnv(EnvBase):
@@ -64,8 +66,12 @@ class BattleEnv(EnvBase):
         robocode_names: the static opponent's leader tells its teammates by Robocode 1.9.3.9's
             numbered robot names, as in real Robocode (it then reports its own droids as enemies:
             ``paltorch/robots/names.py``); False gives it the true teams.
-        backend: the arena's geometry, ``"torch"`` (batched) or ``"pymunk"`` (the pymunk
-            reference, ``paltorch/arena/pymunk_backend.py``; slow, for checking).
+        backend: the engine: ``"numba"`` (the compiled per-battle engine, ``paltorch/compiled``;
+            CPU, float64), ``"torch"`` (the batched tensor engine, the reference and the one for
+            CUDA) or ``"pymunk"`` (the torch engine with the pymunk reference geometry; slow, for
+            checking). None (default): numba on the CPU, torch elsewhere. Specs, keys and semantics
+            are the same on every backend; numba processes robots and bullets one at a time as
+            Robocode does, torch resolves simultaneous contacts together (``paltorch/arena/step.py``).
     """
 
     def __init__(
@@ -85,7 +91,7 @@ class BattleEnv(EnvBase):
         seed: int = 0,
         battle_ids: torch.Tensor | Sequence[int] | None = None,
         robocode_names: bool = True,
-        backend: str = "torch",
+        backend: str | None = None,
     ) -> None:
         if isinstance(robots_per_team, bool) or int(robots_per_team) != robots_per_team or robots_per_team < 1:
             raise ValueError(f"robots_per_team must be an integer >= 1, got {robots_per_team!r}")
@@ -93,6 +99,8 @@ class BattleEnv(EnvBase):
             raise ValueError(f"max_round_turns must be an integer >= 1 or None, got {max_round_turns!r}")
         b, r = int(num_battles), int(robots_per_team)
         n = NUM_TEAMS * r
+        backend = default_backend(str(device)) if backend is None else backend
+        self.backend = backend
         self.arena_config = ArenaConfig(
             num_battles=b, width=width, height=height, teams=[0] * r + [1] * r, gun_cooling_rate=gun_cooling_rate,
             inactivity_time=inactivity_time, round_tail_turns=round_tail_turns, dtype=dtype, device=str(device),
@@ -116,12 +124,27 @@ class BattleEnv(EnvBase):
         self.scripted = self.lineup.scripted  # [B, N] robots run by the sample team
         self.pal = PalPrograms(b, n, self.tactics, self.float_dtype, dev)
         self.sample = SampleTeamPrograms(b, n, self.float_dtype, dev, self.lineup.believed_mate)
-        self.state: ArenaState | None = None  # the arena after the last turn (read-only for users)
-        self.last_events = None  # TurnEvents of the last turn
+        self._state: ArenaState | None = None  # torch backends: the arena after the last turn
+        self._events = None  # torch backends: TurnEvents of the last turn
+        self._compiled = None  # numba: the CompiledBattles holding every buffer of the battles
         self._choose = {role: torch.zeros(b, n, dtype=torch.bool, device=dev) for role in ROLES}
         self._round_stats: dict[str, torch.Tensor] = {}
         self._winner = torch.zeros(b, dtype=torch.int64, device=dev)  # [B] 0 none/draw, 1 team 0, 2 team 1
         self._make_specs()
+
+    @property
+    def state(self) -> ArenaState | None:
+        """The arena after the last turn (read-only for users; with numba, views of the engine's buffers)."""
+        return self._compiled.state if self._compiled is not None else self._state
+
+    @state.setter
+    def state(self, value: ArenaState | None) -> None:
+        self._state = value
+
+    @property
+    def last_events(self):
+        """``TurnEvents`` of the last turn (with numba, views of buffers the next step overwrites)."""
+        return self._compiled.events if self._compiled is not None else self._events
 
     # ---------------------------------------------------------------- specs
     def _make_specs(self) -> None:
@@ -223,6 +246,8 @@ class BattleEnv(EnvBase):
         b, dev = self.num_battles, self.device
         mask = None if tensordict is None else tensordict.get("_reset", None)
         mask = torch.ones(b, dtype=torch.bool, device=dev) if mask is None else mask.reshape(b).to(dev)
+        if self.backend == "numba":
+            return self._reset_compiled(mask)
         if self.state is None:
             self.state = self.lineup.new_state(self.arena_config, self.seed, self.battle_ids)
             mask = torch.ones(b, dtype=torch.bool, device=dev)
@@ -235,11 +260,13 @@ class BattleEnv(EnvBase):
         return self._output(reset=mask)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDict:
+        if self.backend == "numba":
+            return self._step_compiled(tensordict)
         s = self.state
         actions = {role: self._flat(tensordict.get((role, "action"))) for role in ROLES}
         commands = self.lineup.merge(self.sample.commands(s), self.pal.commands(s, actions, self._choose))
         self.state, events = step(s, commands, validate=False, geometry=self.geometry)
-        self.last_events = events
+        self._events = events
         report = self.pal.after_turn(self.state, self.lineup.pal_view(events))
         team = events.winner_team  # decided: the surviving team's id (0 or R), -1 for a draw
         code = torch.where(team < 0, 0, torch.where(team == 0, 1, 2))
@@ -264,3 +291,57 @@ class BattleEnv(EnvBase):
         """New battles from ``seed`` at the next reset (round 0, fresh random streams)."""
         self.seed = 0 if seed is None else int(seed)
         self.state = None
+        self._compiled = None
+
+    # ---------------------------------------------------------------- the compiled engine (numba)
+    def _reset_compiled(self, mask: torch.Tensor) -> TensorDict:
+        if self._compiled is None:  # round 0 of new battles, built by the torch code once, then compiled
+            from paltorch.compiled.engine import CompiledBattles  # numba is imported only when used
+
+            b, n = self.num_battles, self.num_robots
+            self._compiled = CompiledBattles(
+                self.lineup.new_state(self.arena_config, self.seed, self.battle_ids),
+                PalPrograms(b, n, self.tactics, self.float_dtype, self.device),
+                SampleTeamPrograms(b, n, self.float_dtype, self.device, self.lineup.believed_mate),
+                self.scripted, self.tactics, self.max_round_turns,
+            )  # fmt: skip
+            mask = torch.ones_like(mask)
+        self._compiled.reset(mask.numpy())
+        return self._output_compiled(step=False)
+
+    def _step_compiled(self, tensordict: TensorDictBase) -> TensorDict:
+        actions = self._compiled.env.actions  # [3, B, N] read where the agents choose
+        for i, role in enumerate(ROLES):
+            actions[i] = tensordict.get((role, "action")).reshape(self.num_battles, self.num_robots).numpy()
+        self._compiled.step()
+        return self._output_compiled(step=True)
+
+    def _output_compiled(self, step: bool) -> TensorDict:
+        """The output TensorDict from the engine's buffers (copies: the next call overwrites them)."""
+        c, b, r = self._compiled, self.num_battles, self.robots_per_team
+        shape = (b, NUM_TEAMS, r)
+        copy = lambda a: torch.from_numpy(a.copy())  # noqa: E731
+        group = lambda a: copy(a).view(shape)  # noqa: E731  [B, N] -> [B, T, R]
+        rep, env, st = c.rep, c.env, c.st
+        state_index = group(rep.state_index)
+        out = {}
+        for i, role in enumerate(ROLES):
+            g = {
+                "observation": state_index if i == 0 else state_index.clone(),
+                "mask": group(env.choosing[i]),
+                "completed": group(rep.completed[i]),
+                "terminal": group(rep.terminal[i]),
+                "running_action": group(c.pal.action[i]),
+            }
+            if step:
+                g["reward"] = group(rep.reward[i])[..., None]
+            out[role] = TensorDict(g, batch_size=shape, device=self.device)
+        robots = {k: group(getattr(env, k)) for k in ROUND_FIGURES}
+        robots["energy"], robots["alive"] = group(st.energy), group(st.alive)
+        out["robots"] = TensorDict(robots, batch_size=shape, device=self.device)
+        out["round"], out["turn"] = copy(st.round)[:, None], copy(st.time)[:, None]
+        out["winner"] = copy(env.winner)[:, None]
+        done = copy(env.done)[:, None] if step else torch.zeros(b, 1, dtype=torch.bool)
+        truncated = copy(env.truncated)[:, None] if step else torch.zeros(b, 1, dtype=torch.bool)
+        out["done"], out["terminated"], out["truncated"] = done | truncated, done, truncated
+        return TensorDict(out, batch_size=(b,), device=self.device)

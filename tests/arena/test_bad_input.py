@@ -36,3 +36,22 @@ def test_other_keys():
         ArenaConfig(dtype="float16")
     with pytest.raises(ValueError, match="arena.gun_cooling_rate must be > 0"):
         ArenaConfig(gun_cooling_rate=0)
+
+
+def test_engine_and_device_are_checked(monkeypatch):
+    """One line naming the key: an unknown backend, a device torch lacks, numba off the CPU or in float32."""
+    from paltorch.arena.config import check_engine, default_backend
+
+    with pytest.raises(ValueError, match=r"arena.backend must be one of \['numba', 'torch', 'pymunk'\], got 'jax'"):
+        ArenaConfig(backend="jax")
+    if not torch.cuda.is_available():
+        with pytest.raises(ValueError, match=r"arena.device='cuda' but this torch has no CUDA"):
+            ArenaConfig(device="cuda", backend="torch")
+    with pytest.raises(ValueError, match=r"arena.device must be a torch device"):
+        ArenaConfig(device="gpu")
+    with pytest.raises(ValueError, match=r"arena.backend=numba computes in float64 only"):
+        ArenaConfig(backend="numba", dtype="float32")
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
+    with pytest.raises(ValueError, match=r"arena.backend=numba runs on the CPU only; arena.device='cuda' needs"):
+        check_engine("numba", "cuda", "float64")
+    assert default_backend("cpu") == "numba" and default_backend("cuda:0") == "torch"
