@@ -22,6 +22,8 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from paltorch.arena.config import BACKENDS  # noqa: E402
+from paltorch.compiled.threads import set_threads  # noqa: E402
 from paltorch.robots.match import TEAMS, MatchResult, play  # noqa: E402
 
 DEFAULTS = {
@@ -33,6 +35,7 @@ DEFAULTS = {
     "out": "",
     "robocode_names": "true",
     "threads": "1",
+    "backend": "numba",
 }
 INTEGER_KEYS = ("rounds", "battles", "seed", "threads")
 
@@ -59,6 +62,8 @@ def parse(argv: list[str]) -> dict[str, str | int]:
     values["robocode_names"] = flag == "true"
     if values["threads"] < 1:
         raise ValueError(f"threads must be >= 1, got {values['threads']}")
+    if values["backend"] not in BACKENDS:
+        raise ValueError(f"backend must be one of {list(BACKENDS)}, got {values['backend']!r}")
     return values
 
 
@@ -99,11 +104,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"battle.py: {err}", file=sys.stderr)
         return 2
     torch.set_num_threads(args["threads"])
+    set_threads(args["threads"])
     t0 = time.perf_counter()
     try:
         result = play(
             args["team_a"], args["team_b"], rounds=args["rounds"], battles=args["battles"], seed=args["seed"],
-            robocode_names=args["robocode_names"],
+            robocode_names=args["robocode_names"], backend=args["backend"],
         )  # fmt: skip
     except ValueError as err:
         print(f"battle.py: {err}", file=sys.stderr)
@@ -114,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     if args["out"]:
         doc = {
             "engine": "paltorch", "team_a": args["team_a"], "team_b": args["team_b"], "seed": args["seed"],
-            "robocode_names": args["robocode_names"],
+            "robocode_names": args["robocode_names"], "backend": args["backend"],
             "summary": summary(result), "rounds": result.rounds,
         }  # fmt: skip
         Path(args["out"]).write_text(json.dumps(doc, indent=1))

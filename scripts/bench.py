@@ -3,14 +3,20 @@
     python scripts/bench.py                       # every part and size, 1 and 2 torch threads
     python scripts/bench.py --parts arena --sizes 600 --threads 1 --json
     python scripts/bench.py --parts arena --sizes 1,25 --threads 1 --backend torch,pymunk
+    python scripts/bench.py --backend numba,torch --parts arena,env,train,paper   # the two engines side by side
+    python scripts/bench.py --parts startup       # cold (empty numba cache) and cached start of the compiled engine
 
 Rows: ``part`` (arena: the engine alone with random commands for 10 robots; env: a full
 ``BattleEnv`` step against the static opponent with a random policy, actions drawn outside the
 timed region's env call but inside the loop; train: the full PAL training step, env +
 ``PersonalityReward`` + epsilon-greedy policy + in-place Q update + the round metric; paper: the
 loop of ``experiment=paper``, the 24 cases of Table 6 in one batch), ``B`` battles,
-``threads`` torch threads, ``device``, ``backend`` (the arena's geometry: ``torch``, or ``pymunk``,
-the reference of ``paltorch/arena/pymunk_backend.py``; arena and env parts only). Each row is the median of ``--repeats`` timed runs of
+``threads`` threads (torch's and the compiled engine's), ``device``, ``backend`` (the engine: ``numba``,
+the compiled per-battle engine of ``paltorch/compiled``; ``torch``, the batched tensor engine; or
+``pymunk``, the torch engine with the reference geometry of ``paltorch/arena/pymunk_backend.py``). The
+numba arena rows step the compiled kernel on its own buffers (no torch conversion per turn). The
+``startup`` part times, in fresh processes, building a 25-battle env, its reset and one step: first
+with an empty numba cache (the cold compile), then with that cache (a cached start). Each row is the median of ``--repeats`` timed runs of
 ``--turns`` turns after a warm-up (train and paper: 300 turns, so that rounds are under way as in a
 real run); a battle-turn is one turn of one battle.
 """
@@ -31,9 +37,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from paltorch.arena import Arena, ArenaConfig, Commands  # noqa: E402
 from paltorch.arena.config import BACKENDS  # noqa: E402
 
-PARTS = ("arena", "env", "train", "paper")
-BACKEND_PARTS = ("arena", "env")  # parts that take --backend; the others run the torch geometry
-DEFAULT_SIZES_BY_PART = {"arena": (1, 25, 600, 4096), "env": (1, 25, 600), "train": (1, 25, 600), "paper": (24, 600)}
+PARTS = ("arena", "env", "train", "paper", "startup")
+DEFAULT_SIZES_BY_PART = {
+    "arena": (1, 25, 600, 4096), "env": (1, 25, 600), "train": (1, 25, 600), "paper": (24, 600), "startup": (25,),
+}  # fmt: skip
 _POOL = 32  # distinct random command sets, cycled (their generation is not timed)
 
 
@@ -88,6 +95,8 @@ def bench_arena(
     backend: str = "torch",
 ) -> list[float]:
     """Battle-turns/s of ``Arena.step`` (rounds restart as they end), one value per repeat."""
+    if backend == "numba":
+        return _bench_compiled_arena(b, turns, repeats)
     arena = Arena(ArenaConfig(num_battles=b, device=device, dtype=dtype, seed=1, backend=backend))
     state = arena.reset()
     pool = random_commands(b, 10, torch.Generator().manual_seed(0), device, arena.dtype)
@@ -100,6 +109,32 @@ def bench_arena(
                 state = arena.next_round(state)
 
     return _timed(run, b, turns, repeats, device)
+
+
+def _bench_compiled_arena(b: int, turns: int, repeats: int) -> list[float]:
+    """``bench_arena`` for the compiled engine: its parallel kernel on its own buffers, the same commands."""
+    import numpy as np
+
+    from paltorch.compiled import layout
+    from paltorch.compiled.arena import make_scratch, start_rounds, step_battles
+
+    state = Arena(ArenaConfig(num_battles=b, seed=1)).reset()
+    st = layout.arena_arrays(state)
+    n, k = state.num_robots, state.bullet_active.shape[1]
+    ev, scratch = layout.empty_events(b, n, k), make_scratch(b, n, k)
+    pool = [
+        layout.command_arrays(c) for c in random_commands(b, n, torch.Generator().manual_seed(0), "cpu", torch.float64)
+    ]
+    positions = np.full((b, n, 3), np.nan)
+
+    def run(k_turns: int):
+        for i in range(k_turns):
+            step_battles(st, pool[i % _POOL], ev, scratch)
+            if i % 50 == 49:  # restart finished rounds now and then, as bench_arena does
+                done = st.round_over & (st.time >= st.decided_turn + st.round_tail_turns)
+                start_rounds(st, done, positions, False)
+
+    return _timed(run, b, turns, repeats, "cpu")
 
 
 def bench_env(
@@ -132,14 +167,22 @@ def bench_env(
 
 
 def bench_train(
-    b: int, turns: int, repeats: int, device: str, dtype: str = "float64", warmup: int = WARMUP_TURNS
+    b: int,
+    turns: int,
+    repeats: int,
+    device: str,
+    dtype: str = "float64",
+    warmup: int = WARMUP_TURNS,
+    backend: str = "torch",
 ) -> list[float]:
     """Battle-turns/s of the full training step: env + PersonalityReward + policy + in-place update +
     the round metric (team ED of finished rounds), as in ``paltorch.training.learn``."""
     from paltorch.metrics.energy_derivative import team_ed
     from paltorch.training import build
 
-    env, policy, learner = build(b, "static", personality={"commander": "FN"}, seed=1, device=device, dtype=dtype)
+    env, policy, learner = build(
+        b, "static", personality={"commander": "FN"}, seed=1, device=device, dtype=dtype, backend=backend
+    )
     td = env.reset()
     ed_sum = torch.zeros(b, 2, dtype=env.base_env.float_dtype, device=device)
 
@@ -156,7 +199,13 @@ def bench_train(
 
 
 def bench_paper(
-    b: int, turns: int, repeats: int, device: str, dtype: str = "float64", warmup: int = WARMUP_TURNS
+    b: int,
+    turns: int,
+    repeats: int,
+    device: str,
+    dtype: str = "float64",
+    warmup: int = WARMUP_TURNS,
+    backend: str = "torch",
 ) -> list[float]:
     """Battle-turns/s of ``experiment=paper``'s loop (``paltorch.training.run`` without its files):
     the 24 cases of Table 6 (half of them against the learning opponent) x ``B / 24`` replications."""
@@ -173,7 +222,7 @@ def bench_paper(
     ]
     batch = CaseBatch(cases, b // 24)
     env, policy, learner = build(b, batch.opponents(), batch.personalities(), seed=1,
-                                 battle_ids=batch.battle_ids(), device=device, dtype=dtype)  # fmt: skip
+                                 battle_ids=batch.battle_ids(), device=device, dtype=dtype, backend=backend)  # fmt: skip
     rec = RoundRecorder(b, 1500, 2, 5, env.base_env.float_dtype, env.device)
     td = env.reset()
     active = rec.active
@@ -189,6 +238,34 @@ def bench_paper(
                 active = rec.active
 
     return _timed(run, b, turns, repeats, device, warmup)
+
+
+_STARTUP = (
+    "import time; t0 = time.perf_counter(); "
+    "from paltorch.envs import BattleEnv; "
+    "env = BattleEnv(num_battles={b}, opponent='static', backend='numba'); td = env.reset(); env.rand_step(td); "
+    "print(time.perf_counter() - t0)"
+)
+
+
+def bench_startup(b: int, turns: int, repeats: int, device: str, *args, **kwargs) -> dict[str, float]:
+    """Seconds from a fresh process's imports to its first compiled env step: empty cache, then cached."""
+    import os
+    import subprocess
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        root = str(Path(__file__).resolve().parents[1])
+
+        def once() -> float:
+            out = subprocess.run([sys.executable, "-c", _STARTUP.format(b=b)], env=env, cwd=root, capture_output=True,
+                                 text=True, check=True)  # fmt: skip
+            return float(out.stdout.strip().splitlines()[-1])
+
+        cold = once()
+        cached = statistics.median(once() for _ in range(max(1, repeats)))
+    return {"cold_s": cold, "cached_s": cached}
 
 
 BENCHES = {"arena": bench_arena, "env": bench_env, "train": bench_train, "paper": bench_paper}
@@ -207,9 +284,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--warmup", type=int, default=WARMUP_TURNS, help="turns played before timing (train, paper)")
     p.add_argument("--repeats", type=int, default=5, help="timed runs per row (the median is reported)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
-    p.add_argument(
-        "--backend", default="torch", help=f"comma list of arena geometry backends {BACKENDS} (arena and env parts)"
-    )
+    p.add_argument("--backend", default="numba", help=f"comma list of engines {BACKENDS}")
     args = p.parse_args(argv)
     parts = [s for s in args.parts.split(",") if s]
     for part in parts:
@@ -224,21 +299,37 @@ def main(argv: list[str] | None = None) -> int:
         threads = [int(s) for s in args.threads.split(",") if s]
     except ValueError:
         p.error("--sizes and --threads take comma lists of integers")
+    if args.device != "cpu" and "numba" in backends:
+        p.error("--backend numba runs on the CPU only (use --backend torch with --device cuda)")
+    from paltorch.compiled.threads import set_threads
+
     rows = []
     for part in parts:
-        part_backends = backends if part in BACKEND_PARTS else ["torch"]
-        if part not in BACKEND_PARTS and backends != ["torch"]:
-            print(f"note: part {part} runs the torch backend only", file=sys.stderr)
-        for backend in part_backends:
+        if part == "startup":
+            for b in sizes or DEFAULT_SIZES_BY_PART[part]:
+                r = {
+                    "part": "startup",
+                    "B": b,
+                    "backend": "numba",
+                    "device": "cpu",
+                    **bench_startup(b, 0, args.repeats, "cpu"),
+                }
+                rows.append(r)
+                if not args.json:
+                    print(
+                        f"startup B={b:<5d} numba: cold {r['cold_s']:.1f} s, cached {r['cached_s']:.2f} s", flush=True
+                    )
+            continue
+        for backend in backends:
             for th in threads:
                 torch.set_num_threads(th)
+                set_threads(th)
                 for b in sizes or DEFAULT_SIZES_BY_PART[part]:
                     if part == "paper" and b % 24:
                         print(f"skipped: paper B={b} (B must be a multiple of the 24 cases)", file=sys.stderr)
                         continue
                     turns = max(20, min(args.turns, 200_000 // b)) if b > 600 else args.turns
-                    extra = {"backend": backend} if part in BACKEND_PARTS else {}
-                    rates = BENCHES[part](b, turns, args.repeats, args.device, args.dtype, args.warmup, **extra)
+                    rates = BENCHES[part](b, turns, args.repeats, args.device, args.dtype, args.warmup, backend=backend)
                     rows.append({
                         "part": part, "B": b, "threads": th, "device": args.device, "dtype": args.dtype,
                         "battle_turns_per_s": statistics.median(rates), "turns": turns, "repeats": args.repeats,
@@ -246,9 +337,9 @@ def main(argv: list[str] | None = None) -> int:
                     })  # fmt: skip
                     if not args.json:
                         r = rows[-1]
-                        tag = "" if backend == "torch" else f" [{backend}]"
                         print(
-                            f"{part:6s} B={b:<5d} threads={th} {args.device} {args.dtype}{tag}: {r['battle_turns_per_s']:>12,.0f} battle-turns/s",
+                            f"{part:6s} B={b:<5d} threads={th} {args.device} {args.dtype} [{backend}]: "
+                            f"{r['battle_turns_per_s']:>12,.0f} battle-turns/s",
                             flush=True,
                         )
     if args.json:

@@ -18,6 +18,8 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from paltorch.arena.config import BACKENDS  # noqa: E402
+from paltorch.compiled.threads import set_threads  # noqa: E402
 from paltorch.metrics.energy_derivative import mean_and_standard_error  # noqa: E402
 from paltorch.training import build, learn  # noqa: E402
 
@@ -33,11 +35,19 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=7)
     p.add_argument("--block", type=int, default=25, help="rounds per block mean")
     p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--backend", default="numba", choices=BACKENDS, help="the engine (default: numba)")
     p.add_argument("--out", default="")
     args = p.parse_args(argv)
     torch.set_num_threads(args.threads)
+    set_threads(args.threads)
     env, policy, learner = build(
-        args.battles, args.opponent, alpha=args.alpha, gamma=args.gamma, epsilon=args.epsilon, seed=args.seed
+        args.battles,
+        args.opponent,
+        alpha=args.alpha,
+        gamma=args.gamma,
+        epsilon=args.epsilon,
+        seed=args.seed,
+        backend=args.backend,
     )
     t0 = time.perf_counter()
     res = learn(env, policy, learner, args.rounds)

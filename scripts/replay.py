@@ -25,7 +25,9 @@ from PIL import Image
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from paltorch.arena.config import BACKENDS  # noqa: E402
 from paltorch.cases import case_battle_ids  # noqa: E402
+from paltorch.compiled.threads import set_threads  # noqa: E402
 from paltorch.config import CaseSettings  # noqa: E402
 from paltorch.outputs import CASE_FILE, QTABLES_FILE  # noqa: E402
 from paltorch.pal.personality import ROLES  # noqa: E402
@@ -58,6 +60,9 @@ def parse(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--every", type=int, default=1, help="draw every K-th turn (default 1)")
     p.add_argument("--size", type=int, default=None, help="frame width in px (default: the field's width)")
     p.add_argument("--fps", type=float, default=25.0, help="frames per second of the animation (default 25)")
+    p.add_argument(
+        "--backend", default=None, help=f"engine, one of {list(BACKENDS)} (default: the run's arena.backend)"
+    )
     args = p.parse_args(argv)
     if args.max_turns < 1:
         raise UsageError(f"--max-turns must be an integer >= 1, got {args.max_turns}")
@@ -111,19 +116,23 @@ def main(argv: list[str] | None = None) -> int:
         out = Path(args.out) if args.out else folder / "replay.gif"
         if not out.parent.is_dir():
             raise UsageError(f"--out {str(out)!r}: the folder {str(out.parent)!r} does not exist")
+        if args.backend is not None and args.backend not in BACKENDS:
+            raise UsageError(f"--backend must be one of {list(BACKENDS)}, got {args.backend!r}")
         if out.suffix.lower() == ".mp4" and not mp4_available():
             raise UsageError(f"--out {str(out)!r}: MP4 needs the package imageio-ffmpeg; use a .gif name")
     except UsageError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     torch.set_num_threads(1)  # one small battle: more threads only add overhead
+    set_threads(1)
     case = CaseSettings(info["opponent"], *(info[r] for r in ROLES))
     i = args.replication
     battle_id = case_battle_ids(case, tables[ROLES[0]].shape[0])[i : i + 1]
     seed = info["seed"] if args.seed is None else args.seed
+    arena = {**info["arena"], **({} if args.backend is None else {"backend": args.backend})}
     env, policy = replay_env(
         [case.opponent], {r: [getattr(case, r)] for r in ROLES}, {r: t[i : i + 1] for r, t in tables.items()},
-        battle_id, info["arena"], info["tactics"], seed=seed, epsilon=args.epsilon,
+        battle_id, arena, info["tactics"], seed=seed, epsilon=args.epsilon,
     )  # fmt: skip
     title = f"{case.name} rep {i}"
     frames = play_round(env, policy, max_turns=args.max_turns, every=args.every, size=args.size, titles=[title])[0]

@@ -12,7 +12,8 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor
 
-from paltorch.arena import ArenaConfig, rng, start_round, step
+from paltorch.arena import ArenaConfig, make_geometry, rng, start_round, step
+from paltorch.arena.config import check_backend, check_engine, default_backend
 from paltorch.robots.lineup import Lineup
 from paltorch.robots.programs import NUM_ACTIONS, ROLES, PalPrograms
 from paltorch.robots.sample_team import SampleTeamPrograms
@@ -54,10 +55,13 @@ def play(
     tactics: Tactics | None = None,
     robots_per_team: int = 5,
     robocode_names: bool = True,
+    backend: str | None = None,
 ) -> MatchResult:
     """Plays ``battles`` battles of ``rounds`` rounds of team a (robots 0..R-1) against team b.
 
-    ``robocode_names``: sample-team leaders tell teammates as Robocode 1.9.3.9 does (``names.py``)."""
+    ``robocode_names``: sample-team leaders tell teammates as Robocode 1.9.3.9 does (``names.py``).
+    ``backend``: ``"numba"`` (the compiled engine), ``"torch"`` or ``"pymunk"``; None: the arena
+    config's (``ArenaConfig.backend``), or numba on the CPU when no config is given."""
     for key, name in (("team_a", team_a), ("team_b", team_b)):
         if name not in TEAMS:
             raise ValueError(f"{key} must be one of {list(TEAMS)}, got {name!r}")
@@ -66,6 +70,9 @@ def play(
             raise ValueError(f"{key} must be an integer >= 1, got {value!r}")
     r, b = robots_per_team, battles
     cfg = arena or ArenaConfig(num_battles=b, teams=[0] * r + [1] * r, seed=seed)
+    backend = backend or (cfg.backend if arena is not None else default_backend(cfg.device))
+    check_backend(backend)
+    check_engine(backend, cfg.device, cfg.dtype)
     dev, dt = torch.device(cfg.device), cfg.torch_dtype
     tactics = tactics or Tactics()
     lineup = Lineup.build(([_PROGRAM[team_a]] * b, [_PROGRAM[team_b]] * b), r, dev, robocode_names=robocode_names)
@@ -85,16 +92,30 @@ def play(
     }
     rows: list[tuple[Tensor, ...]] = []
     turns = 0
+    compiled = None
+    if backend == "numba":  # the compiled engine runs both teams' programs and the arena in one kernel
+        from paltorch.compiled.engine import CompiledBattles
+
+        compiled = CompiledBattles(state, pal, sample, lineup.scripted, tactics, None)
+        compiled.reset()
+        state = compiled.state  # views of the engine's buffers: they follow every step
+    geometry = make_geometry(backend)
     while bool((played < rounds).any()):
         playing = (played < rounds)[:, None]  # [B, 1]
         actions = random_actions(state.seed, state.battle_id, state.total_turns, n, dt)
-        energy_before = state.energy
-        commands = lineup.merge(sample.commands(state), pal.commands(state, actions, choose))
-        state, events = step(state, commands, validate=False)
+        energy_before = state.energy.clone()
+        if compiled is not None:
+            for i, role in enumerate(ROLES):
+                compiled.env.actions[i] = actions[role].numpy()
+            compiled.step()
+            events = compiled.events
+        else:
+            commands = lineup.merge(sample.commands(state), pal.commands(state, actions, choose))
+            state, events = step(state, commands, validate=False, geometry=geometry)
+            report = pal.after_turn(state, lineup.pal_view(events))
+            sample.after_turn(state, events)
+            choose = {role: report.choose[role] & ~lineup.scripted for role in ROLES}
         turns += b
-        report = pal.after_turn(state, lineup.pal_view(events))
-        sample.after_turn(state, events)
-        choose = {role: report.choose[role] & ~lineup.scripted for role in ROLES}
         # team totals of the battles still playing
         victim = events.bullet_victim  # [B, K]
         hit = victim >= 0
@@ -122,6 +143,9 @@ def play(
                 )
             )
             played = played + over.to(torch.int64)
+            if compiled is not None:
+                compiled.reset(over.numpy())
+                continue
             state = start_round(state, over)
             pal.start_round(over)
             sample.start_round(over, state)
