@@ -2,8 +2,12 @@
 
 ``fastmath=False`` keeps IEEE semantics, so scalar float64 arithmetic gives the same bits in every
 battle and on every thread count; ``cache=True`` writes the machine code next to the sources
-(``__pycache__``) so that later processes load it in well under a second; ``error_model="numpy"``
-lets a division by zero give inf / NaN as in Java instead of raising.
+(``__pycache__``) so that later processes load it in seconds; ``error_model="numpy"`` lets a
+division by zero give inf / NaN as in Java instead of raising. ``_nrt=False`` turns numba's
+reference counting off: the kernels never allocate (every buffer is preallocated), and with it on,
+every call that passes the state namedtuples increfs and decrefs each of their arrays. perf put
+73% of the arena turn in ``NRT_incref`` / ``NRT_decref``; without them the arena kernel ran 5.3x
+faster (B = 600, one thread, 7,700 -> 40,800 battle-turns/s, the same machine under the same load).
 """
 
 from __future__ import annotations
@@ -12,18 +16,18 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numba
 
-jit = numba.njit(cache=True, fastmath=False, error_model="numpy")  # per-battle scalar functions
-jit_parallel = numba.njit(cache=True, fastmath=False, error_model="numpy", parallel=True)  # prange over battles
+jit = numba.njit(cache=True, fastmath=False, error_model="numpy", _nrt=False)  # per-battle scalar functions
+jit_parallel = numba.njit(cache=True, fastmath=False, error_model="numpy", parallel=True, _nrt=False)  # prange over battles
 # Per-battle functions that take the state namedtuples (ArenaArrays has ~50 arrays): inlined into
 # their caller at numba-IR level. Compiled on its own, each such function costs 1-3 s of compile
 # time whatever its size (its signature is hundreds of flattened arguments); inlined, a kernel pays
 # that once.
-jit_inline = numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always")
+jit_inline = numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always", _nrt=False)
 
 # Kernels over a range of battles release the GIL, so that ``over_battles`` runs them on threads.
 # (A numba ``prange`` kernel that takes these namedtuples takes minutes to compile: measured 165 s
 # for a trivial body on this machine, against about 10 s for this serial form.)
-jit_nogil = numba.njit(cache=True, fastmath=False, error_model="numpy", nogil=True)
+jit_nogil = numba.njit(cache=True, fastmath=False, error_model="numpy", nogil=True, _nrt=False)
 
 _POOL: list[ThreadPoolExecutor] = []
 
