@@ -30,7 +30,7 @@ def test_pymunk_backend_rollout_equals_torch():
 
 
 def test_backend_is_checked():
-    with pytest.raises(ValueError, match=r"arena.backend must be one of \['torch', 'pymunk'\]"):
+    with pytest.raises(ValueError, match=r"arena.backend must be one of \['numba', 'torch', 'pymunk'\]"):
         BattleEnv(num_battles=1, backend="box2d")
     with pytest.raises(ValueError, match=r"arena.backend must be one of"):
         Arena(ArenaConfig(backend="Torch"))
