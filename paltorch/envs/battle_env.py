@@ -298,11 +298,9 @@ class BattleEnv(EnvBase):
         if self._compiled is None:  # round 0 of new battles, built by the torch code once, then compiled
             from paltorch.compiled.engine import CompiledBattles  # numba is imported only when used
 
-            b, n = self.num_battles, self.num_robots
+            # self.pal / self.sample never run on this backend: fresh programs, copied into the buffers
             self._compiled = CompiledBattles(
-                self.lineup.new_state(self.arena_config, self.seed, self.battle_ids),
-                PalPrograms(b, n, self.tactics, self.float_dtype, self.device),
-                SampleTeamPrograms(b, n, self.float_dtype, self.device, self.lineup.believed_mate),
+                self.lineup.new_state(self.arena_config, self.seed, self.battle_ids), self.pal, self.sample,
                 self.scripted, self.tactics, self.max_round_turns,
             )  # fmt: skip
             mask = torch.ones_like(mask)

@@ -42,7 +42,8 @@ def _compiled_copy(env: BattleEnv) -> CompiledBattles:
 
 def _close(a: np.ndarray, b: np.ndarray) -> bool:
     if a.dtype == np.float64:
-        return bool(np.all((a == b) | (np.abs(a - b) <= FLOAT_TOLERANCE) | (np.isnan(a) & np.isnan(b))))
+        with np.errstate(invalid="ignore"):  # inf - inf: equal infinities pass through a == b
+            return bool(np.all((a == b) | (np.abs(a - b) <= FLOAT_TOLERANCE) | (np.isnan(a) & np.isnan(b))))
     return bool(np.array_equal(a, b))
 
 
