@@ -9,6 +9,7 @@ defaults:
   - gunner: none          # personality of the gunners
   - opponent: static      # static (Study I, MyFirstTeam) or learning (Study II)
   - learner: default      # Eq. 1 Q-learning: alpha, gamma, epsilon
+  - training: default     # the training loop: fused (compiled) or torchrl
   - tactics: default      # the [A] parameters of the robot programs
   - experiment: single    # single, paper, study1, study2, future_work
   - logger: default       # TensorBoard, checkpoints, progress bar

@@ -22,6 +22,7 @@ from paltorch.arena.constants import (
     MAX_BATTLEFIELD_SIZE,
     MIN_BATTLEFIELD_SIZE,
 )
+from paltorch.loops import check_loop
 from paltorch.metrics.energy_derivative import EPOCH_ROUNDS
 from paltorch.pal.personality import PERSONALITIES, ROLES
 from paltorch.robots.tactics import Tactics
@@ -51,7 +52,9 @@ class ArenaSettings:
     dtype: str = "float64"  # float64 (trace-exact) or float32
     device: str = "cpu"  # torch device
     robocode_names: bool = True  # the static opponent uses Robocode 1.9.3.9's robot names
-    backend: str | None = None  # engine: numba (compiled, CPU), torch (batched tensors, CUDA), pymunk; None: numba on CPU
+    backend: str | None = (
+        None  # engine: numba (compiled, CPU), torch (batched tensors, CUDA), pymunk; None: numba on CPU
+    )
 
 
 @dataclass
@@ -137,6 +140,13 @@ class ExperimentSettings:
 
 
 @dataclass
+class TrainingSettings:
+    """How the learner is run (``conf/training``); every loop gives the same numbers."""
+
+    loop: str | None = None  # fused (compiled, numba backend) or torchrl (TorchRL modules); None: fused on numba
+
+
+@dataclass
 class LoggerSettings:
     """Outputs while running (``conf/logger``)."""
 
@@ -157,6 +167,7 @@ class TrainConfig:
     gunner: PersonalitySettings = field(default_factory=PersonalitySettings)
     opponent: OpponentSettings = field(default_factory=OpponentSettings)
     learner: LearnerSettings = field(default_factory=LearnerSettings)
+    training: TrainingSettings = field(default_factory=TrainingSettings)
     tactics: TacticsSettings = field(default_factory=TacticsSettings)  # type: ignore[valid-type]
     experiment: ExperimentSettings = field(default_factory=ExperimentSettings)
     logger: LoggerSettings = field(default_factory=LoggerSettings)
@@ -243,6 +254,10 @@ def validate(cfg: TrainConfig) -> TrainConfig:
         _choice("arena.backend", a.backend, BACKENDS)
     try:
         check_engine(a.backend or default_backend(a.device), a.device, a.dtype)
+    except ValueError as exc:
+        raise ConfigError(str(exc)) from None
+    try:
+        check_loop(cfg.training.loop, a.backend or default_backend(a.device))
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     for role in ROLES:

@@ -19,10 +19,12 @@ from pathlib import Path
 import torch
 from torch import Tensor
 
+from paltorch.arena.config import default_backend
 from paltorch.cases import CaseBatch, case_info
 from paltorch.compiled.threads import get_threads, set_threads
 from paltorch.config import CaseSettings, ConfigError, TrainConfig, validate
 from paltorch.learning import LearnResult, build, learn  # noqa: F401  (re-exported: training.build / learn)
+from paltorch.loops import check_loop, make_loop
 from paltorch.metrics.energy_derivative import epochs, mean_and_standard_error
 from paltorch.metrics.rounds import RoundRecorder
 from paltorch.metrics.tensorboard import CaseWriter
@@ -163,6 +165,7 @@ def run(cfg: TrainConfig) -> RunResult:
         torch.set_num_threads(cfg.threads)
     set_threads(torch.get_num_threads())  # the compiled engine follows torch (a joblib worker's 1 included)
     e = cfg.experiment
+    loop_name = check_loop(cfg.training.loop, cfg.arena.backend or default_backend(cfg.arena.device))
     batch = CaseBatch(cfg.cases(), e.replications)
     if resuming:
         state = load_checkpoint(run_dir)
@@ -192,41 +195,36 @@ def run(cfg: TrainConfig) -> RunResult:
         writers = [
             CaseWriter(_case_dir(run_dir, batch, c), e.epoch_rounds, logged[i]) for i, c in enumerate(batch.cases)
         ]
-    b = batch.num_battles
 
     def checkpoint(status: str) -> None:
         for w in writers:
             w.flush()
         now = [w.logged_rounds for w in writers] if writers else logged
         save_checkpoint(run_dir, {
-            "config": _comparable(cfg), "env": env, "policy": policy, "learner": learner, "td": td,
+            "config": _comparable(cfg), "env": env, "policy": policy, "learner": learner, "td": loop.checkpoint_td(),
             "recorder": rec, "logged_rounds": now, "turns": turns_before + turns,
         })  # fmt: skip
         write_json(run_dir / RUN_FILE, {
             "status": status, "cases": [c.name for c in batch.cases], "replications": e.replications,
             "rounds": e.rounds, "rounds_done_min": int(rec.done_rounds.min()), "battle_turns": turns_before + turns,
             "torch_threads": torch.get_num_threads(), "numba_threads": get_threads(),
-            "backend": env.base_env.backend, "device": str(env.device),
+            "backend": env.base_env.backend, "loop": loop.name, "device": str(env.device),
             "battle_turns_this_call": turns, "loop_seconds_this_call": round(time.monotonic() - start, 3),
         })  # fmt: skip
 
     turns = 0
     start = last_save = time.monotonic()
+    loop = make_loop(loop_name, env, policy, learner, rec, td)
     try:
         checkpoint("running")
         bar = _progress(cfg, int(rec.done_rounds.min()))
-        active = rec.active  # [B] changes only when rounds end
-        remaining = bool(active.any())
+        remaining = bool(rec.active.any())
         with _StopSignals() as stop, torch.no_grad():
             while remaining:
-                policy(td)
-                rec.count_choices(td)
-                out, td = env.step_and_maybe_reset(td)
-                learner.update(out, active)
-                turns += b
-                if bool(rec.end_rounds(out.get("next")).any()):
-                    active = rec.active
-                    remaining = bool(active.any())
+                played, ended = loop.play()
+                turns += played
+                if ended:
+                    remaining = bool(rec.active.any())
                     for i, w in enumerate(writers):
                         sl = batch.battles(i)
                         w.log_rounds(rec.team_ed[sl], rec.decided_turn[sl], rec.winner[sl],

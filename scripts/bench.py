@@ -5,6 +5,7 @@
     python scripts/bench.py --parts arena --sizes 1,25 --threads 1 --backend torch,pymunk
     python scripts/bench.py --backend numba,torch --parts arena,env,train,paper   # the two engines side by side
     python scripts/bench.py --parts startup       # cold (empty numba cache) and cached start of the compiled engine
+    python scripts/bench.py --parts train,paper --loop fused,torchrl   # the two training loops side by side
 
 Rows: ``part`` (arena: the engine alone with random commands for 10 robots; env: a full
 ``BattleEnv`` step against the static opponent with a random policy, actions drawn outside the
@@ -18,7 +19,10 @@ numba arena rows step the compiled kernel on its own buffers (no torch conversio
 ``startup`` part times, in fresh processes, building a 25-battle env, its reset and one step: first
 with an empty numba cache (the cold compile), then with that cache (a cached start). Each row is the median of ``--repeats`` timed runs of
 ``--turns`` turns after a warm-up (train and paper: 300 turns, so that rounds are under way as in a
-real run); a battle-turn is one turn of one battle.
+real run); a battle-turn is one turn of one battle. ``--loop`` picks the training loop of the train and
+paper parts (``fused``: the compiled loop of ``paltorch/compiled/loop.py``, one call per timed run;
+``torchrl``: the TorchRL modules, one step per turn; default: the backend's, ``training.loop=null``);
+their rows carry ``"loop"``.
 """
 
 from __future__ import annotations
@@ -36,6 +40,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from paltorch.arena import Arena, ArenaConfig, Commands  # noqa: E402
 from paltorch.arena.config import BACKENDS  # noqa: E402
+from paltorch.loops import LOOPS, default_loop  # noqa: E402
 
 PARTS = ("arena", "env", "train", "paper", "startup")
 DEFAULT_SIZES_BY_PART = {
@@ -174,9 +179,11 @@ def bench_train(
     dtype: str = "float64",
     warmup: int = WARMUP_TURNS,
     backend: str = "torch",
+    loop: str = "torchrl",
 ) -> list[float]:
     """Battle-turns/s of the full training step: env + PersonalityReward + policy + in-place update +
-    the round metric (team ED of finished rounds), as in ``paltorch.training.learn``."""
+    the round metric (team ED of finished rounds), as in ``paltorch.training.learn``; with
+    ``loop="fused"``, the compiled loop (with its ``RoundRecorder``) in calls of ``turns`` turns."""
     from paltorch.metrics.energy_derivative import team_ed
     from paltorch.training import build
 
@@ -184,6 +191,8 @@ def bench_train(
         b, "static", personality={"commander": "FN"}, seed=1, device=device, dtype=dtype, backend=backend
     )
     td = env.reset()
+    if loop == "fused":
+        return _timed_fused(env, policy, learner, b, turns, repeats, warmup)
     ed_sum = torch.zeros(b, 2, dtype=env.base_env.float_dtype, device=device)
 
     def run(k: int):
@@ -206,6 +215,7 @@ def bench_paper(
     dtype: str = "float64",
     warmup: int = WARMUP_TURNS,
     backend: str = "torch",
+    loop: str = "torchrl",
 ) -> list[float]:
     """Battle-turns/s of ``experiment=paper``'s loop (``paltorch.training.run`` without its files):
     the 24 cases of Table 6 (half of them against the learning opponent) x ``B / 24`` replications."""
@@ -223,8 +233,10 @@ def bench_paper(
     batch = CaseBatch(cases, b // 24)
     env, policy, learner = build(b, batch.opponents(), batch.personalities(), seed=1,
                                  battle_ids=batch.battle_ids(), device=device, dtype=dtype, backend=backend)  # fmt: skip
-    rec = RoundRecorder(b, 1500, 2, 5, env.base_env.float_dtype, env.device)
     td = env.reset()
+    if loop == "fused":
+        return _timed_fused(env, policy, learner, b, turns, repeats, warmup)
+    rec = RoundRecorder(b, 1500, 2, 5, env.base_env.float_dtype, env.device)
     active = rec.active
 
     def run(k: int):
@@ -238,6 +250,16 @@ def bench_paper(
                 active = rec.active
 
     return _timed(run, b, turns, repeats, device, warmup)
+
+
+def _timed_fused(env, policy, learner, b: int, turns: int, repeats: int, warmup: int) -> list[float]:
+    """``_timed`` of the fused loop (``paltorch.compiled.loop.FusedLoop``): one call per timed run."""
+    from paltorch.compiled.loop import FusedLoop
+    from paltorch.metrics.rounds import RoundRecorder
+
+    rec = RoundRecorder(b, 1500, 2, 5, env.base_env.float_dtype, env.device)
+    fused = FusedLoop(env, policy, learner, rec)
+    return _timed(fused.play, b, turns, repeats, "cpu", warmup)
 
 
 _STARTUP = (
@@ -285,6 +307,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--repeats", type=int, default=5, help="timed runs per row (the median is reported)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     p.add_argument("--backend", default="numba", help=f"comma list of engines {BACKENDS}")
+    p.add_argument(
+        "--loop", default="", help=f"comma list of training loops {LOOPS} for train and paper (default: the backend's)"
+    )
     args = p.parse_args(argv)
     parts = [s for s in args.parts.split(",") if s]
     for part in parts:
@@ -299,6 +324,10 @@ def main(argv: list[str] | None = None) -> int:
         threads = [int(s) for s in args.threads.split(",") if s]
     except ValueError:
         p.error("--sizes and --threads take comma lists of integers")
+    loops = [s for s in args.loop.split(",") if s]
+    for loop in loops:
+        if loop not in LOOPS:
+            p.error(f"--loop: unknown training loop {loop!r} (allowed: {', '.join(LOOPS)})")
     if args.device != "cpu" and "numba" in backends:
         p.error("--backend numba runs on the CPU only (use --backend torch with --device cuda)")
     from paltorch.compiled.threads import set_threads
@@ -321,27 +350,35 @@ def main(argv: list[str] | None = None) -> int:
                     )
             continue
         for backend in backends:
-            for th in threads:
-                torch.set_num_threads(th)
-                set_threads(th)
-                for b in sizes or DEFAULT_SIZES_BY_PART[part]:
-                    if part == "paper" and b % 24:
-                        print(f"skipped: paper B={b} (B must be a multiple of the 24 cases)", file=sys.stderr)
-                        continue
-                    turns = max(20, min(args.turns, 200_000 // b)) if b > 600 else args.turns
-                    rates = BENCHES[part](b, turns, args.repeats, args.device, args.dtype, args.warmup, backend=backend)
-                    rows.append({
-                        "part": part, "B": b, "threads": th, "device": args.device, "dtype": args.dtype,
-                        "battle_turns_per_s": statistics.median(rates), "turns": turns, "repeats": args.repeats,
-                        "backend": backend,
-                    })  # fmt: skip
-                    if not args.json:
-                        r = rows[-1]
-                        print(
-                            f"{part:6s} B={b:<5d} threads={th} {args.device} {args.dtype} [{backend}]: "
-                            f"{r['battle_turns_per_s']:>12,.0f} battle-turns/s",
-                            flush=True,
-                        )
+            part_loops = (loops or [default_loop(backend)]) if part in ("train", "paper") else [None]
+            for loop in part_loops:
+                if loop == "fused" and backend != "numba":
+                    print(f"skipped: {part} --loop fused on {backend} (the fused loop is numba's)", file=sys.stderr)
+                    continue
+                for th in threads:
+                    torch.set_num_threads(th)
+                    set_threads(th)
+                    for b in sizes or DEFAULT_SIZES_BY_PART[part]:
+                        if part == "paper" and b % 24:
+                            print(f"skipped: paper B={b} (B must be a multiple of the 24 cases)", file=sys.stderr)
+                            continue
+                        turns = max(20, min(args.turns, 200_000 // b)) if b > 600 else args.turns
+                        extra = {} if loop is None else {"loop": loop}
+                        rates = BENCHES[part](b, turns, args.repeats, args.device, args.dtype, args.warmup,
+                                              backend=backend, **extra)  # fmt: skip
+                        rows.append({
+                            "part": part, "B": b, "threads": th, "device": args.device, "dtype": args.dtype,
+                            "battle_turns_per_s": statistics.median(rates), "turns": turns, "repeats": args.repeats,
+                            "backend": backend, **extra,
+                        })  # fmt: skip
+                        if not args.json:
+                            r = rows[-1]
+                            tag = backend if loop is None else f"{backend}, {loop}"
+                            print(
+                                f"{part:6s} B={b:<5d} threads={th} {args.device} {args.dtype} [{tag}]: "
+                                f"{r['battle_turns_per_s']:>12,.0f} battle-turns/s",
+                                flush=True,
+                            )
     if args.json:
         print(json.dumps({"rows": rows}))
     return 0

@@ -22,12 +22,13 @@ os.environ.setdefault("RL_WARNINGS", "0")
 _TORCH_ONLY = ("tests/arena/", "tests/robots/", "tests/report/", "tests/metrics/test_energy_derivative.py",
                "tests/metrics/test_rounds.py", "tests/pal/", "tests/test_boundaries.py", "tests/test_conf.py",
                "tests/compiled/")  # fmt: skip  (tests/compiled compiles its own small kernels)
+_NEEDS_ENV_KERNELS = ("tests/compiled/test_loop.py",)  # under tests/compiled/, but runs the env and fused kernels
 _WARMUP: dict[str, subprocess.Popen] = {}
 
 
 def _torch_only(item) -> bool:
     path = Path(str(item.fspath)).resolve().relative_to(Path(__file__).resolve().parents[1]).as_posix()
-    return path.startswith(_TORCH_ONLY)
+    return path.startswith(_TORCH_ONLY) and not path.startswith(_NEEDS_ENV_KERNELS)
 
 
 def pytest_collection_modifyitems(session, config, items) -> None:

@@ -107,6 +107,8 @@ def test_multirun(tmp_path, launcher):
         (["arena.backend=numba", "arena.device=cuda"], "error: arena.device='cuda' but this torch has no CUDA"),
         (["arena.device=gpu"], "error: arena.device must be a torch device such as 'cpu' or 'cuda', got 'gpu'"),
         (["arena.dtype=float32"], "error: arena.backend=numba computes in float64 only"),
+        (["training.loop=jit"], "error: training.loop must be one of ['fused', 'torchrl'] or null, got 'jit'"),
+        (["arena.backend=torch", "training.loop=fused"], "error: training.loop=fused runs in the compiled engine only"),
     ],
 )
 def test_bad_input_is_one_line(tmp_path, args, message):
@@ -133,3 +135,42 @@ def test_every_experiment_runs_with_debug_fast(tmp_path, experiment):
     result = run(OmegaConf.to_object(cfg))
     assert len(result.cases) == {"study1": 12, "study2": 12, "future_work": 16}[experiment]
     assert len(case_dirs(tmp_path)) == len(result.cases)
+
+
+def _compose_run(out: Path, overrides: list[str]):
+    register_configs()
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("config", overrides=[*overrides, "debug=fast", f"out_dir={out}", "logger.qtable_images=false",
+                                           "logger.battle_clip=false"])  # fmt: skip
+    return run(OmegaConf.to_object(cfg))
+
+
+def _ed_curve(folder: Path) -> list[tuple[int, float]]:
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    acc = EventAccumulator(str(folder), size_guidance={"scalars": 0})
+    acc.Reload()
+    return [(e.step, e.value) for e in acc.Scalars("ed/team")]
+
+
+@pytest.mark.parametrize("experiment", ["single", "paper", "study1", "study2", "future_work"])
+def test_both_training_loops_give_the_same_numbers(tmp_path, experiment):
+    """``training.loop=fused`` and ``torchrl`` on every experiment (debug=fast): the same metrics.npz,
+    Q-tables and TensorBoard ed/team curves, bit for bit."""
+    runs = {}
+    for loop in ("fused", "torchrl"):
+        runs[loop] = _compose_run(tmp_path / loop, [f"experiment={experiment}", f"training.loop={loop}"])
+        status = json.loads((tmp_path / loop / "run.json").read_text())
+        assert status["loop"] == loop and status["backend"] == "numba"
+    fused, torchrl = ({str(p.parent.relative_to(tmp_path / loop)): p.parent for p in (tmp_path / loop).rglob("case.json")}
+                      for loop in ("fused", "torchrl"))  # fmt: skip
+    assert sorted(fused) == sorted(torchrl) and len(fused) == len(runs["fused"].cases)
+    for name, folder in fused.items():
+        a, b = np.load(folder / "metrics.npz"), np.load(torchrl[name] / "metrics.npz")
+        assert sorted(a.files) == sorted(b.files)
+        for key in a.files:
+            assert np.array_equal(a[key], b[key]), (name, key)
+        qa, qb = torch.load(folder / "qtables.pt"), torch.load(torchrl[name] / "qtables.pt")
+        assert all(torch.equal(qa[k], qb[k]) for k in qa), name
+        assert _ed_curve(folder) == _ed_curve(torchrl[name]), name

@@ -88,6 +88,9 @@ def test_resume_checks_the_folder_and_the_config(tmp_path, reference):
     assert not fresh.resumed and read_status(tmp_path / "y")["status"] == "finished"
     with pytest.raises(ConfigError, match=r"different config \(commander.name"):
         run(config(reference, opponent={"name": "learning"}, commander={"name": "TS"}, resume=True))
+    with pytest.raises(ConfigError, match=r"different config \(training.loop: None in the run, 'torchrl' now"):
+        run(config(reference, opponent={"name": "learning"}, commander={"name": "FN"}, resume=True,
+                   training={"loop": "torchrl"}))  # fmt: skip
 
 
 def _signal_when(folder: Path, rounds: int, sig: int) -> threading.Thread:
@@ -109,7 +112,10 @@ def _signal_when(folder: Path, rounds: int, sig: int) -> threading.Thread:
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_interrupt_then_resume_equals_uninterrupted(tmp_path, reference, sig):
-    extra = {"opponent": {"name": "learning"}, "commander": {"name": "FN"}, "logger": {"checkpoint_minutes": 0.0005}}
+    """The TorchRL loop, stopped by a signal and resumed, gives the numbers of the uninterrupted
+    reference (which ran the default fused loop)."""
+    extra = {"opponent": {"name": "learning"}, "commander": {"name": "FN"}, "logger": {"checkpoint_minutes": 0.0005},
+             "training": {"loop": "torchrl"}}  # fmt: skip
     watcher = _signal_when(tmp_path, 2, sig)
     with pytest.raises(RunInterrupted, match="resume=true continues it"):
         run(config(tmp_path, **extra))
@@ -123,14 +129,53 @@ def test_interrupt_then_resume_equals_uninterrupted(tmp_path, reference, sig):
     assert ed_curve(tmp_path) == ed_curve(reference)
 
 
-def test_killed_run_resumes_from_its_last_checkpoint(tmp_path, reference):
+def _slow_fused_calls(turns: int, pause: float, signal_after_rounds: int | None = None) -> None:
+    """Makes the fused loop play at most ``turns`` turns per call and pause ``pause`` s after each
+    (a slow machine), and, if given, send SIGINT to this process once every battle has played
+    ``signal_after_rounds`` rounds: the fused loop runs a tiny run in milliseconds, faster than a
+    watcher could interrupt it."""
+    import paltorch.loops.fused_loop as fused_loop
+
+    fused_loop._MAX_TURNS = turns
+    play = fused_loop.FusedTrainingLoop.play
+
+    def slow_play(self):
+        out = play(self)
+        time.sleep(pause)
+        if signal_after_rounds is not None and int(self.recorder.done_rounds.min()) >= signal_after_rounds:
+            os.kill(os.getpid(), signal.SIGINT)
+        return out
+
+    fused_loop.FusedTrainingLoop.play = slow_play
+
+
+def test_fused_loop_interrupted_then_resumed_equals_uninterrupted(tmp_path, reference, monkeypatch):
+    import paltorch.loops.fused_loop as fused_loop
+
+    monkeypatch.setattr(fused_loop, "_MAX_TURNS", fused_loop._MAX_TURNS)
+    monkeypatch.setattr(fused_loop.FusedTrainingLoop, "play", fused_loop.FusedTrainingLoop.play)
+    _slow_fused_calls(7, 0.0, signal_after_rounds=2)
+    extra = {"opponent": {"name": "learning"}, "commander": {"name": "FN"}}
+    with pytest.raises(RunInterrupted, match="resume=true continues it"):
+        run(config(tmp_path, **extra))
+    status = read_status(tmp_path)
+    assert status["status"] == "interrupted" and status["loop"] == "fused" and 2 <= status["rounds_done_min"] < 6
+    monkeypatch.undo()
+    result = run(config(tmp_path, resume=True, **extra))
+    assert result.resumed
+    assert_same(results(tmp_path), results(reference))
+    assert ed_curve(tmp_path) == ed_curve(reference)
+
+
+@pytest.mark.parametrize("loop", ["torchrl", "fused"])
+def test_killed_run_resumes_from_its_last_checkpoint(tmp_path, reference, loop):
     """SIGKILL (no clean stop): no results, a loadable checkpoint, and resume gives the same numbers."""
     root = str(Path(__file__).resolve().parents[1])
     code = (
-        f"import sys, pathlib; sys.path.insert(0, {root!r}); from tests.test_training_run import config; "
-        "from paltorch.training import run; "
+        f"import sys, pathlib; sys.path.insert(0, {root!r}); from tests.test_training_run import config, "
+        "_slow_fused_calls; from paltorch.training import run; _slow_fused_calls(5, 0.02); "
         f"run(config(pathlib.Path({str(tmp_path)!r}), opponent={{'name': 'learning'}}, commander={{'name': 'FN'}}, "
-        "logger={'checkpoint_minutes': 0.0005}))"
+        f"logger={{'checkpoint_minutes': 0.0005}}, training={{'loop': {loop!r}}}))"
     )
     proc = subprocess.Popen([sys.executable, "-c", code])
     deadline = time.monotonic() + 120
@@ -144,7 +189,7 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path, reference):
     assert read_status(tmp_path)["status"] == "running"
     assert not (tmp_path / "metrics.npz").exists() and not (tmp_path / "case.json").exists()
     assert load_checkpoint(tmp_path)["recorder"].done_rounds.min() >= 1
-    extra = {"opponent": {"name": "learning"}, "commander": {"name": "FN"}}
+    extra = {"opponent": {"name": "learning"}, "commander": {"name": "FN"}, "training": {"loop": loop}}
     run(config(tmp_path, resume=True, **extra))
     assert_same(results(tmp_path), results(reference))
     assert ed_curve(tmp_path) == ed_curve(reference)
@@ -179,6 +224,10 @@ def test_bad_values_name_the_key(tmp_path):
         run(config(tmp_path, experiment={"epoch_rounds": 7}))
     with pytest.raises(ConfigError, match=r"commander must be one of \['none', 'TS', 'TN', 'FS', 'FN'\], got 'XX'"):
         run(config(tmp_path, commander={"name": "XX"}))
+    with pytest.raises(ConfigError, match=r"training.loop must be one of \['fused', 'torchrl'\] or null, got 'x'"):
+        run(config(tmp_path, training={"loop": "x"}))
+    with pytest.raises(ConfigError, match="training.loop=fused runs in the compiled engine only"):
+        run(config(tmp_path, training={"loop": "fused"}, arena={"backend": "torch"}))
     with pytest.raises(ConfigError, match="commander=FN has no effect with experiment=paper"):
         run(config(tmp_path, commander={"name": "FN"}, experiment={"name": "paper", "cases": [{"opponent": "static"}]}))
     assert not any(tmp_path.iterdir())  # nothing written
