@@ -253,8 +253,8 @@ def bench_paper(
 
 
 def _timed_fused(env, policy, learner, b: int, turns: int, repeats: int, warmup: int) -> list[float]:
-    """``_timed`` of the fused loop (``paltorch.compiled.loop.FusedLoop``): one call per timed run."""
-    from paltorch.compiled.loop import FusedLoop
+    """``_timed`` of the fused loop (``paltorch.loops.fused_loop.FusedLoop``): one call per timed run."""
+    from paltorch.loops.fused_loop import FusedLoop
     from paltorch.metrics.rounds import RoundRecorder
 
     rec = RoundRecorder(b, 1500, 2, 5, env.base_env.float_dtype, env.device)

@@ -15,7 +15,7 @@ gives the same numbers bit for bit:
   bootstrap read before the write, in torch's operation order.
 - ``record_round``: the round's row of ``RoundRecorder`` (robot EDs, decisive turn, winner, shots,
   hits, turns fought, action counts). The team ED, a mean over the team's robots, is left to torch
-  (``FusedLoop``), whose reduction order of ``mean`` is its own.
+  (``paltorch.loops.fused_loop.FusedLoop``), whose reduction order of ``mean`` is its own.
 
 Every array is a zero-copy numpy view of the torch modules' tensors (``learn_arrays``,
 ``record_arrays``): the fused loop and the TorchRL modules share one state.

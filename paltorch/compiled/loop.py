@@ -16,18 +16,17 @@ A battle that has played all its rounds stops (the TorchRL loop keeps stepping i
 learner and the recorder, so every recorded number is the same). All state lives in the env's
 ``CompiledBattles`` buffers and in zero-copy views of the policy's, the transform's, the learner's
 and the recorder's tensors, so the TorchRL modules, checkpoints and resume see one state.
+``paltorch.loops.fused_loop.FusedLoop`` drives it from Python (kept apart: numba's cache of a
+kernel is invalidated by any edit of its file).
 """
 
 from __future__ import annotations
 
 from collections import namedtuple
 
-import numpy as np
-import torch
-
 from paltorch.compiled import engine
-from paltorch.compiled.arena.jit import jit_inline, jit_nogil, over_battles
-from paltorch.compiled.learner import choose_role, learn_arrays, learn_role, record_arrays, record_role, robot_ed
+from paltorch.compiled.arena.jit import jit_inline, jit_nogil
+from paltorch.compiled.learner import choose_role, learn_role, record_role, robot_ed
 
 # The scalars of a call (one compiled signature).
 LoopSettings = namedtuple("LoopSettings", ("alpha", "gamma", "epsilon", "rounds", "turns"))
@@ -169,52 +168,3 @@ def _play_range(st, cmd, ev, scratch, pal, per, sam, nxt, rep, tac, env, max_rou
     for b in range(lo, hi):
         play_battle(b, st, cmd, ev, scratch, pal, per, sam, nxt, rep, tac, env, max_round_turns, positions, lrn,
                     rec, cfg, keys[b], played)  # fmt: skip
-
-
-class FusedLoop:
-    """The fused loop over a ``TransformedEnv(BattleEnv(backend="numba"), PersonalityReward)``, an
-    ``EpsilonGreedyPolicy``, a ``TabularQLearner`` and a ``RoundRecorder`` (see the module docstring).
-
-    The env must have been reset (its ``CompiledBattles`` exists); the objects keep their roles
-    (checkpoints pickle them as for the TorchRL loop).
-    """
-
-    def __init__(self, env, policy, learner, recorder) -> None:
-        base = env.base_env
-        if base.backend != "numba" or base._compiled is None:
-            raise ValueError("the fused loop needs a reset BattleEnv(backend='numba')")
-        self.env, self.policy, self.learner, self.recorder = env, policy, learner, recorder
-        self.compiled = base._compiled
-        transform = env.transform
-        self.lrn = learn_arrays(policy, transform, learner)
-        self.rec = record_arrays(recorder)
-        b = base.num_battles
-        self._keys = np.zeros((b, 8), np.float64)  # [B, L] the policy's uniforms of one agent
-        self._played = np.zeros(b, np.int64)  # [B] turns of the last call
-        self._alpha, self._gamma = float(learner.alpha), float(learner.gamma)
-        self._epsilon = float(policy.epsilon)
-        self._rounds = np.int64(recorder.rounds)
-
-    def play(self, turns: int) -> int:
-        """Advances every unfinished battle by up to ``turns`` turns; returns the battle-turns played."""
-        c = self.compiled
-        done_before = self.recorder.done_rounds.clone()
-        cfg = LoopSettings(self._alpha, self._gamma, self._epsilon, self._rounds, np.int64(turns))
-        over_battles(_play_range, c.st.x.shape[0], c.st, c.cmd, c.ev, c.scratch, c.pal, c.per, c.sam, c.nxt, c.rep,
-                     c.tac, c.env, c.max_round_turns, c._positions, self.lrn, self.rec, cfg, self._keys,
-                     self._played)  # fmt: skip
-        self._team_ed(done_before)
-        return int(self._played.sum())
-
-    def _team_ed(self, done_before: torch.Tensor) -> None:
-        """The team EDs of the rounds recorded by the last call: torch's mean over each team's robots
-        (as ``RoundRecorder.end_rounds``), so that both loops give the same bits."""
-        rec = self.recorder
-        lo, hi = int(done_before.min()), int(rec.done_rounds.max())
-        if hi <= lo:
-            return
-        b, rounds, n = rec.robot_ed.shape
-        ed = rec.robot_ed[:, lo:hi].reshape(b, hi - lo, rec.teams, rec.robots_per_team).mean(-1)  # [B, k, T]
-        col = torch.arange(lo, hi)[None, :]  # [1, k]
-        new = (col >= done_before[:, None]) & (col < rec.done_rounds[:, None])  # [B, k]
-        rec.team_ed[:, lo:hi] = torch.where(new[..., None], ed, rec.team_ed[:, lo:hi])

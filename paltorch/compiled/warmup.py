@@ -24,9 +24,9 @@ def warm() -> float:
     from paltorch.arena import Arena, ArenaConfig, Commands
     from paltorch.compiled import layout
     from paltorch.compiled.arena import make_scratch, start_round_state, start_rounds, step_battles, step_state
-    from paltorch.compiled.loop import FusedLoop
     from paltorch.envs import BattleEnv
     from paltorch.learning import build
+    from paltorch.loops.fused_loop import FusedLoop
     from paltorch.metrics.rounds import RoundRecorder
     from paltorch.robots.programs import ROLES
 

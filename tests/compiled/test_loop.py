@@ -6,8 +6,8 @@ from __future__ import annotations
 import pytest
 import torch
 
-from paltorch.compiled.loop import FusedLoop
 from paltorch.learning import build
+from paltorch.loops.fused_loop import FusedLoop
 from paltorch.metrics.rounds import RoundRecorder
 from paltorch.pal.personality import ROLES
 
