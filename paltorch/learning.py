@@ -15,6 +15,7 @@ from torch import Tensor
 from torchrl.envs import TransformedEnv
 
 from paltorch.envs import BattleEnv
+from paltorch.loops import check_loop
 from paltorch.metrics.energy_derivative import team_ed
 from paltorch.pal.personality import ROLES, check_personality
 from paltorch.pal.qtable import EpsilonGreedyPolicy, QTables, TabularQLearner
@@ -68,10 +69,18 @@ def build(
     return env, policy, learner
 
 
-def learn(env: TransformedEnv, policy: EpsilonGreedyPolicy, learner: TabularQLearner, rounds: int) -> LearnResult:
-    """Plays and learns until every battle finished ``rounds`` rounds (the batch moves together)."""
+def learn(
+    env: TransformedEnv, policy: EpsilonGreedyPolicy, learner: TabularQLearner, rounds: int, loop: str | None = None
+) -> LearnResult:
+    """Plays and learns until every battle finished ``rounds`` rounds (the batch moves together).
+
+    ``loop``: ``"torchrl"`` (the manual TorchRL loop below), ``"fused"`` (the compiled loop, numba
+    backend; the same numbers) or None (the backend's default, as ``training.loop``).
+    """
     if isinstance(rounds, bool) or int(rounds) != rounds or rounds < 1:
         raise ValueError(f"rounds must be an integer >= 1, got {rounds!r}")
+    if check_loop(loop, env.base_env.backend) == "fused":
+        return _learn_fused(env, policy, learner, rounds)
     b = env.batch_size[0]
     dev = env.device
     ed = torch.zeros(b, rounds, 2, dtype=env.base_env.float_dtype, device=dev)
@@ -94,3 +103,19 @@ def learn(env: TransformedEnv, policy: EpsilonGreedyPolicy, learner: TabularQLea
         winner[rows, col] = torch.where(done, nxt.get("winner").squeeze(-1), winner[rows, col])
         done_rounds = done_rounds + done.to(torch.int64)
     return LearnResult(team_ed=ed, decided_turn=decided, winner=winner, turns=turns)
+
+
+def _learn_fused(env: TransformedEnv, policy, learner, rounds: int) -> LearnResult:
+    """``learn`` with the fused loop (a battle that finished its rounds stops learning; the TorchRL
+    loop above keeps updating it, which changes no recorded number)."""
+    from paltorch.loops.fused_loop import FusedLoop  # numba only when used
+    from paltorch.metrics.rounds import RoundRecorder
+
+    base = env.base_env
+    rec = RoundRecorder(base.num_battles, rounds, 2, base.robots_per_team, base.float_dtype, base.device)
+    env.reset()
+    loop = FusedLoop(env, policy, learner, rec)
+    turns = 0
+    while bool(rec.active.any()):
+        turns += loop.play(512)
+    return LearnResult(team_ed=rec.team_ed, decided_turn=rec.decided_turn, winner=rec.winner, turns=turns)

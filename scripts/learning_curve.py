@@ -20,6 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from paltorch.arena.config import BACKENDS  # noqa: E402
 from paltorch.compiled.threads import set_threads  # noqa: E402
+from paltorch.loops import LOOPS  # noqa: E402
 from paltorch.metrics.energy_derivative import mean_and_standard_error  # noqa: E402
 from paltorch.training import build, learn  # noqa: E402
 
@@ -36,6 +37,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--block", type=int, default=25, help="rounds per block mean")
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--backend", default="numba", choices=BACKENDS, help="the engine (default: numba)")
+    p.add_argument("--loop", default=None, choices=LOOPS, help="training loop (default: fused on numba)")
     p.add_argument("--out", default="")
     args = p.parse_args(argv)
     torch.set_num_threads(args.threads)
@@ -50,7 +52,7 @@ def main(argv: list[str] | None = None) -> int:
         backend=args.backend,
     )
     t0 = time.perf_counter()
-    res = learn(env, policy, learner, args.rounds)
+    res = learn(env, policy, learner, args.rounds, loop=args.loop)
     wall = time.perf_counter() - t0
     ed = res.team_ed  # [B, rounds, T]
     k = args.rounds // args.block

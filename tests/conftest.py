@@ -22,7 +22,8 @@ os.environ.setdefault("RL_WARNINGS", "0")
 _TORCH_ONLY = ("tests/arena/", "tests/robots/", "tests/report/", "tests/metrics/test_energy_derivative.py",
                "tests/metrics/test_rounds.py", "tests/pal/", "tests/test_boundaries.py", "tests/test_conf.py",
                "tests/compiled/")  # fmt: skip  (tests/compiled compiles its own small kernels)
-_NEEDS_ENV_KERNELS = ("tests/compiled/test_loop.py",)  # under tests/compiled/, but runs the env and fused kernels
+# Under those folders, but they run the env and fused kernels: they wait for the warm-up.
+_NEEDS_ENV_KERNELS = ("tests/compiled/test_loop.py", "tests/pal/test_learning.py")
 _WARMUP: dict[str, subprocess.Popen] = {}
 
 

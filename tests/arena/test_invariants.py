@@ -10,8 +10,10 @@ from scripts.bench import random_commands
 
 
 @pytest.mark.slow
-def test_random_play_10000_turns_b64():
-    b, turns = 64, 10_000
+def test_random_play_3000_turns_b64():
+    """The torch engine; the compiled one plays long random battles against it turn by turn
+    (``tests/compiled/arena/test_step.py``)."""
+    b, turns = 64, 3_000
     arena = Arena(ArenaConfig(num_battles=b, seed=7))
     state = arena.reset()
     pool = random_commands(b, 10, torch.Generator().manual_seed(7), "cpu", torch.float64)

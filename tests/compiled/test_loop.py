@@ -107,3 +107,15 @@ def test_the_fused_loop_needs_the_numba_engine():
     env.reset()
     with pytest.raises(ValueError, match="needs a reset BattleEnv"):
         FusedLoop(env, policy, learner, RoundRecorder(2, 3, 2, 5, torch.float64, "cpu"))
+
+
+def test_learn_gives_the_same_curves_with_both_loops():
+    from paltorch.learning import learn
+
+    curves = {}
+    for loop in ("torchrl", "fused"):
+        env, policy, learner = build(3, ["static", "learning", "static"], {"gunner": "TN"}, seed=4, max_round_turns=90)
+        curves[loop] = learn(env, policy, learner, rounds=2, loop=loop)
+    a, b = curves["torchrl"], curves["fused"]
+    assert torch.equal(a.team_ed, b.team_ed) and torch.equal(a.decided_turn, b.decided_turn)
+    assert torch.equal(a.winner, b.winner) and a.turns >= b.turns > 0

@@ -201,7 +201,7 @@ def test_a_reset_elsewhere_in_the_batch_leaves_running_actions_alone():
 
     def play(ids: list[int]):
         env, policy, learner = build(len(ids), "static", {"commander": "FN"}, seed=2, battle_ids=torch.tensor(ids))
-        return learn(env, policy, learner, rounds=1)
+        return learn(env, policy, learner, rounds=1, loop="torchrl")  # the env's own partial resets
 
     batch, alone = play([2, 4]), play([4])
     assert batch.decided_turn[0, 0] < batch.decided_turn[1, 0], "battle 2 must end its round first"

@@ -16,7 +16,7 @@ def test_gunner_learns_to_fire_at_a_passive_enemy():
     then earns only by hitting (+22 for a power-3 hit, -3 for a miss, 0 for not firing): firing at
     the target (equal to leading it, the target being at rest) is the best action."""
     b = 4
-    env = BattleEnv(num_battles=b, opponent="learning", seed=21, backend="torch")
+    env = BattleEnv(num_battles=b, opponent="learning", seed=21, backend="numba")
     tables = QTables(b)
     policy = EpsilonGreedyPolicy(tables, epsilon=1.0, seed=21)
     learner = TabularQLearner(tables, alpha=0.2, gamma=0.0)
