@@ -46,6 +46,37 @@ class RoundRecorder:
             role: torch.zeros(b, t, a, dtype=torch.int32, device=device) for role, a in NUM_ACTIONS.items()
         }  # role -> [B, T, A] choices in the current round
 
+    _PER_ROUND = ("team_ed", "robot_ed", "decided_turn", "winner")  # [B, rounds, ...] tensors (and counts, actions)
+
+    def __getstate__(self) -> dict:
+        """For checkpoints: the per-round tensors only up to the last played round (clones, so that
+        ``torch.save`` does not write their whole storage); ``__setstate__`` pads them back with zeros."""
+        played = int(self.done_rounds.max()) if self.done_rounds.numel() else 0
+        d = dict(self.__dict__)
+        cut = lambda t: t[:, :played].clone()  # noqa: E731
+        for name in self._PER_ROUND:
+            d[name] = cut(d[name])
+        d["counts"] = {k: cut(v) for k, v in self.counts.items()}
+        d["actions"] = {k: cut(v) for k, v in self.actions.items()}
+        d["_played_rounds"] = played
+        return d
+
+    def __setstate__(self, d: dict) -> None:
+        d = dict(d)
+        if d.pop("_played_rounds", None) is not None:  # a cut checkpoint: pad to ``rounds`` with zeros
+            rounds = d["rounds"]
+
+            def pad(t: Tensor) -> Tensor:
+                full = torch.zeros(t.shape[0], rounds, *t.shape[2:], dtype=t.dtype, device=t.device)
+                full[:, : t.shape[1]] = t
+                return full
+
+            for name in self._PER_ROUND:
+                d[name] = pad(d[name])
+            d["counts"] = {k: pad(v) for k, v in d["counts"].items()}
+            d["actions"] = {k: pad(v) for k, v in d["actions"].items()}
+        self.__dict__.update(d)
+
     @property
     def active(self) -> Tensor:
         """``[B]`` battles with rounds still to play."""

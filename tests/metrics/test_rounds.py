@@ -84,3 +84,25 @@ def test_rows_of_hand_made_rounds():
     assert rows["team_ed"].shape == (4, T) and rows["robot_ed"].shape == (4, N)
     assert rows["actions_driver"].shape == (4, T, 5) and rows["shots"].dtype.kind == "i"
     assert rows["team_ed"][3].tolist() == [(-100 / 300 - 100 / 50) / 2, -100 / 300]  # all dead
+
+
+def test_pickling_keeps_only_the_played_rounds_and_restores_them(tmp_path):
+    import io
+
+    rec = RoundRecorder(3, 1500, 2, 5, torch.float64, "cpu")
+    rec.done_rounds[:] = torch.tensor([2, 0, 1])
+    rec.team_ed[0, :2] = torch.tensor([[0.5, -0.25], [0.125, 1.0]])
+    rec.robot_ed[2, 0, 7] = -3.0
+    rec.counts["hits"][0, 1, 4] = 9
+    rec.actions["driver"][2, 0, 1, 3] = 5
+    rec.round_actions["gunner"][1, 0, 2] = 4
+    buf = io.BytesIO()
+    torch.save(rec, buf)
+    assert buf.tell() < 50_000  # 2 of 1500 rounds, not the full [B, 1500, ...] tensors
+    back = torch.load(io.BytesIO(buf.getvalue()), weights_only=False)
+    for name in ("done_rounds", "team_ed", "robot_ed", "decided_turn", "winner"):
+        assert torch.equal(getattr(back, name), getattr(rec, name)), name
+    for group in ("counts", "actions", "round_actions"):
+        for key, value in getattr(rec, group).items():
+            assert torch.equal(getattr(back, group)[key], value), (group, key)
+    assert back.team_ed.shape == (3, 1500, 2) and rec.team_ed.shape == (3, 1500, 2)  # the live one untouched
