@@ -52,9 +52,7 @@ class ArenaSettings:
     dtype: str = "float64"  # float64 (trace-exact) or float32
     device: str = "cpu"  # torch device
     robocode_names: bool = True  # the static opponent uses Robocode 1.9.3.9's robot names
-    backend: str | None = (
-        None  # engine: numba (compiled, CPU), torch (batched tensors, CUDA), pymunk; None: numba on CPU
-    )
+    backend: str | None = None  # engine: numba (compiled, CPU), torch (batched tensors, CUDA), pymunk; None: numba on CPU
 
 
 @dataclass

@@ -1,9 +1,11 @@
 """The PAL training run: B battles of PAL team 0 against an opponent, learning every turn.
 
-``run(cfg)`` is the loop of ``paltorch.learning.learn`` (re-exported here with ``build``) for a
-whole configured run: its cases as one batch,
-per-round metrics, TensorBoard, checkpoints, resume and the result files. The Hydra app
-(``scripts/train.py``) calls ``run``; this module never imports hydra.
+``run(cfg)`` runs a whole configured run: its cases as one batch, per-round metrics,
+TensorBoard, checkpoints, resume and the result files. The turns are played by the training loop
+of ``training.loop`` (``paltorch.loops``: the TorchRL modules one step at a time, or the fused
+compiled loop many turns per call; the same numbers), between whose calls this module logs,
+checkpoints and answers signals. ``build`` / ``learn`` (``paltorch.learning``) are re-exported
+here. The Hydra app (``scripts/train.py``) calls ``run``; this module never imports hydra.
 """
 
 from __future__ import annotations
