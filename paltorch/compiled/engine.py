@@ -224,6 +224,9 @@ class CompiledBattles:
 
     def __setstate__(self, d: dict) -> None:
         self.__dict__.update(d)
+        b, n = self.st.x.shape
+        # the turn's working memory carries nothing between turns: fresh (older checkpoints' lacks fields)
+        self.scratch = arena_step.make_scratch(b, n, self.st.bullet_active.shape[1])
         self._views()
 
     def reset(self, mask: np.ndarray | None = None) -> None:

@@ -61,13 +61,21 @@ StepScratch = namedtuple(
         "fresh",  # [B, K] bool: fired this turn and not yet updated (segment (0,0)-(0,0))
         "scanning",  # [B, N] bool: scans in step 3c (moved, turned or asked)
         "last_radar",  # [B, N] float: radar heading at the start of the turn
+        "live",  # [B, K] int64: the slots active when step 2 starts, ascending (the first live_count[b])
+        "live_count",  # [B] int64
     ),
 )
 
 
 def make_scratch(b: int, n: int, k: int) -> StepScratch:
     """``StepScratch`` for B battles of N robots and K bullet slots."""
-    return StepScratch(np.zeros((b, k), dtype=np.bool_), np.zeros((b, n), dtype=np.bool_), np.zeros((b, n)))
+    return StepScratch(
+        np.zeros((b, k), dtype=np.bool_),
+        np.zeros((b, n), dtype=np.bool_),
+        np.zeros((b, n)),
+        np.zeros((b, k), dtype=np.int64),
+        np.zeros(b, dtype=np.int64),
+    )
 
 
 @jit
@@ -240,7 +248,7 @@ def _update_bullet(b: int, st, ev, scratch, k: int) -> None:
         )
         st.bullet_active[b, k] = False
         return
-    other = bullet_rules.bullets_hit_bullets(b, st, k, scratch.fresh)
+    other = bullet_rules.bullets_hit_bullets(b, st, k, scratch.fresh, scratch.live, scratch.live_count[b])
     if other >= 0:  # both are reset to their own last position (their lastX: this turn's if updated)
         ev.bullet_hit_bullet[b, k] = other
         ev.bullet_hit_bullet[b, other] = k
@@ -254,9 +262,18 @@ def _update_bullet(b: int, st, ev, scratch, k: int) -> None:
 
 @jit_inline
 def update_bullets(b: int, st, ev, scratch) -> None:
-    """Step 2, ``updateBullets``: every bullet in slot order, including the ones fired in step 1."""
+    """Step 2, ``updateBullets``: every bullet in slot order, including the ones fired in step 1.
+
+    The active slots are listed first (``scratch.live``, ascending): no slot becomes active during
+    step 2, so the updates and the bullet-bullet test visit exactly the slots the full scans would
+    pass, in the same order, in O(active) instead of O(K).
+    """
+    live = 0
     for k in range(st.bullet_active.shape[1]):
         active = st.bullet_active[b, k]
+        if active:
+            scratch.live[b, live] = k
+            live += 1
         ev.bullet_flew[b, k] = active
         ev.bullet_owner[b, k] = st.bullet_owner[b, k]
         ev.bullet_power[b, k] = st.bullet_power[b, k]
@@ -265,8 +282,10 @@ def update_bullets(b: int, st, ev, scratch) -> None:
         ev.bullet_hit_x[b, k], ev.bullet_hit_y[b, k] = st.bullet_x[b, k], st.bullet_y[b, k]
         if not active:  # a slot that does not move: its segment is the point
             st.bullet_last_x[b, k], st.bullet_last_y[b, k] = st.bullet_x[b, k], st.bullet_y[b, k]
-    for k in range(st.bullet_active.shape[1]):
-        if st.bullet_active[b, k]:
+    scratch.live_count[b] = live
+    for idx in range(live):
+        k = scratch.live[b, idx]
+        if st.bullet_active[b, k]:  # not destroyed by an earlier bullet of this turn
             _update_bullet(b, st, ev, scratch, k)
 
 

@@ -154,20 +154,23 @@ def segments_cross(x1: float, y1: float, x2: float, y2: float, x3: float, y3: fl
 
 
 @jit_inline
-def bullets_hit_bullets(b: int, st, k: int, fresh) -> int:
+def bullets_hit_bullets(b: int, st, k: int, fresh, live, live_count: int) -> int:
     """``BulletPeer.checkBulletCollision`` of the just-updated bullet ``k``: the first active bullet of
     another owner (slot order) whose latest segment crosses k's; -1.
 
     The other bullet's segment is ``bullet_last_* -> bullet_*`` as they are now (this turn's if it
     was updated already, last turn's if not); ``fresh [B, K]`` marks bullets fired this turn and not
     yet updated, whose segment is Robocode's degenerate (0,0)-(0,0), which crosses nothing. The
-    segments' bounding boxes are compared first (the torch engine's broad phase).
+    segments' bounding boxes are compared first (the torch engine's broad phase). Only the slots of
+    ``live [B, K]`` (the first ``live_count``, ascending: every slot active when step 2 started)
+    are visited; no other slot can be active.
     """
     x3, y3, x4, y4 = st.bullet_last_x[b, k], st.bullet_last_y[b, k], st.bullet_x[b, k], st.bullet_y[b, k]
     lo_x, hi_x = (x3, x4) if x3 < x4 else (x4, x3)
     lo_y, hi_y = (y3, y4) if y3 < y4 else (y4, y3)
     owner = st.bullet_owner[b, k]
-    for m in range(st.bullet_active.shape[1]):
+    for idx in range(live_count):
+        m = live[b, idx]
         if m == k or not st.bullet_active[b, m] or fresh[b, m] or st.bullet_owner[b, m] == owner:
             continue
         x1, y1, x2, y2 = st.bullet_last_x[b, m], st.bullet_last_y[b, m], st.bullet_x[b, m], st.bullet_y[b, m]
