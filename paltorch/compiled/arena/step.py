@@ -64,6 +64,7 @@ StepScratch = namedtuple(
         "live",  # [B, K] int64: the slots active when step 2 starts, ascending (the first live_count[b])
         "live_count",  # [B] int64
     ),
+    defaults=(None, None),  # a checkpoint from before these fields loads (CompiledBattles rebuilds the scratch)
 )
 
 
