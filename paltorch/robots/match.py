@@ -45,6 +45,94 @@ def random_actions(seed: Tensor, battle_id: Tensor, counter: Tensor, n: int, dty
     return {r: (u[:, i] * NUM_ACTIONS[r]).to(torch.int64).clamp(max=NUM_ACTIONS[r] - 1) for i, r in enumerate(ROLES)}
 
 
+def _check_teams(team_a: str, team_b: str) -> None:
+    for key, name in (("team_a", team_a), ("team_b", team_b)):
+        if name not in TEAMS:
+            raise ValueError(f"{key} must be one of {list(TEAMS)}, got {name!r}")
+
+
+def _check_count(key: str, value) -> None:
+    if isinstance(value, bool) or int(value) != value or value < 1:
+        raise ValueError(f"{key} must be an integer >= 1, got {value!r}")
+
+
+class Match:
+    """B battles of team a (robots 0..R-1) against team b, advanced one turn per ``step``.
+
+    One ``step`` runs both teams' programs, the arena turn and the programs' perception (on numba all
+    in the compiled kernel); ``restart`` starts the next round of the battles whose round is over.
+    ``state`` is the battles' ``ArenaState`` after the last step (on numba: views of the engine's
+    buffers). ``robocode_names``: sample-team leaders tell teammates as Robocode 1.9.3.9 does
+    (``names.py``). ``backend``: ``"numba"``, ``"torch"`` or ``"pymunk"``; None: the arena config's,
+    or numba on the CPU when no config is given."""
+
+    def __init__(
+        self,
+        team_a: str,
+        team_b: str,
+        battles: int,
+        seed: int = 0,
+        arena: ArenaConfig | None = None,
+        tactics: Tactics | None = None,
+        robots_per_team: int = 5,
+        robocode_names: bool = True,
+        backend: str | None = None,
+    ) -> None:
+        _check_teams(team_a, team_b)
+        _check_count("battles", battles)
+        r, b = robots_per_team, battles
+        cfg = arena or ArenaConfig(num_battles=b, teams=[0] * r + [1] * r, seed=seed)
+        backend = backend or (cfg.backend if arena is not None else default_backend(cfg.device))
+        check_backend(backend)
+        check_engine(backend, cfg.device, cfg.dtype)
+        dev, self.dtype = torch.device(cfg.device), cfg.torch_dtype
+        tactics = tactics or Tactics()
+        lineup = Lineup.build(([_PROGRAM[team_a]] * b, [_PROGRAM[team_b]] * b), r, dev, robocode_names=robocode_names)
+        self.lineup, self.backend, self.battles = lineup, backend, b
+        self.state = lineup.new_state(cfg, seed, torch.arange(b, device=dev))
+        self.num_robots = self.state.num_robots
+        self.pal = PalPrograms(b, self.num_robots, tactics, self.dtype, dev)
+        self.sample = SampleTeamPrograms(b, self.num_robots, self.dtype, dev, lineup.believed_mate)
+        self.sample.start_round(torch.ones(b, dtype=torch.bool, device=dev), self.state)
+        self._choose = {role: self.state.alive & ~lineup.scripted for role in ROLES}
+        self.compiled = None
+        if backend == "numba":  # the compiled engine runs both teams' programs and the arena in one kernel
+            from paltorch.compiled.engine import CompiledBattles
+
+            self.compiled = CompiledBattles(self.state, self.pal, self.sample, lineup.scripted, tactics, None)
+            self.compiled.reset()
+            self.state = self.compiled.state  # views of the engine's buffers: they follow every step
+        self._geometry = make_geometry(backend)
+
+    def step(self):
+        """One turn of every battle; the PAL robots choose uniformly random actions. Returns the turn's events."""
+        s = self.state
+        actions = random_actions(s.seed, s.battle_id, s.total_turns, self.num_robots, self.dtype)
+        if self.compiled is not None:
+            for i, role in enumerate(ROLES):
+                self.compiled.env.actions[i] = actions[role].numpy()
+            self.compiled.step()
+            return self.compiled.events
+        lineup = self.lineup
+        commands = lineup.merge(self.sample.commands(s), self.pal.commands(s, actions, self._choose))
+        self.state, events = step(s, commands, validate=False, geometry=self._geometry)
+        report = self.pal.after_turn(self.state, lineup.pal_view(events))
+        self.sample.after_turn(self.state, events)
+        self._choose = {role: report.choose[role] & ~lineup.scripted for role in ROLES}
+        return events
+
+    def restart(self, over: Tensor) -> None:
+        """Starts the next round of the battles in ``over`` ``[B]`` (bool)."""
+        if self.compiled is not None:
+            self.compiled.reset(over.numpy())
+            return
+        self.state = start_round(self.state, over)
+        self.pal.start_round(over)
+        self.sample.start_round(over, self.state)
+        alive = self.state.alive & ~self.lineup.scripted
+        self._choose = {role: torch.where(over[:, None], alive, self._choose[role]) for role in ROLES}
+
+
 def play(
     team_a: str,
     team_b: str,
@@ -59,30 +147,12 @@ def play(
 ) -> MatchResult:
     """Plays ``battles`` battles of ``rounds`` rounds of team a (robots 0..R-1) against team b.
 
-    ``robocode_names``: sample-team leaders tell teammates as Robocode 1.9.3.9 does (``names.py``).
-    ``backend``: ``"numba"`` (the compiled engine), ``"torch"`` or ``"pymunk"``; None: the arena
-    config's (``ArenaConfig.backend``), or numba on the CPU when no config is given."""
-    for key, name in (("team_a", team_a), ("team_b", team_b)):
-        if name not in TEAMS:
-            raise ValueError(f"{key} must be one of {list(TEAMS)}, got {name!r}")
-    for key, value in (("rounds", rounds), ("battles", battles)):
-        if isinstance(value, bool) or int(value) != value or value < 1:
-            raise ValueError(f"{key} must be an integer >= 1, got {value!r}")
-    r, b = robots_per_team, battles
-    cfg = arena or ArenaConfig(num_battles=b, teams=[0] * r + [1] * r, seed=seed)
-    backend = backend or (cfg.backend if arena is not None else default_backend(cfg.device))
-    check_backend(backend)
-    check_engine(backend, cfg.device, cfg.dtype)
-    dev, dt = torch.device(cfg.device), cfg.torch_dtype
-    tactics = tactics or Tactics()
-    lineup = Lineup.build(([_PROGRAM[team_a]] * b, [_PROGRAM[team_b]] * b), r, dev, robocode_names=robocode_names)
-    state = lineup.new_state(cfg, seed, torch.arange(b, device=dev))
-    n = state.num_robots
-    pal, sample = PalPrograms(b, n, tactics, dt, dev), SampleTeamPrograms(b, n, dt, dev, lineup.believed_mate)
-    everyone = torch.ones(b, dtype=torch.bool, device=dev)
-    sample.start_round(everyone, state)
-    choose = {role: state.alive & ~lineup.scripted for role in ROLES}
-    team_of = (state.team > 0).to(torch.int64)  # [B, N] 0 = team a, 1 = team b
+    The keys are ``Match``'s; every battle plays on until all have played ``rounds`` rounds."""
+    _check_teams(team_a, team_b)
+    _check_count("rounds", rounds)
+    match = Match(team_a, team_b, battles, seed, arena, tactics, robots_per_team, robocode_names, backend)
+    b, dt, dev = battles, match.dtype, match.state.alive.device
+    team_of = (match.state.team > 0).to(torch.int64)  # [B, N] 0 = team a, 1 = team b
     played = torch.zeros(b, dtype=torch.int64, device=dev)
     winner = torch.zeros(b, dtype=torch.int64, device=dev)  # [B] 0 draw, 1 a, 2 b (at the decisive turn)
     survivors = torch.zeros(b, 2, dtype=torch.int64, device=dev)
@@ -92,29 +162,11 @@ def play(
     }
     rows: list[tuple[Tensor, ...]] = []
     turns = 0
-    compiled = None
-    if backend == "numba":  # the compiled engine runs both teams' programs and the arena in one kernel
-        from paltorch.compiled.engine import CompiledBattles
-
-        compiled = CompiledBattles(state, pal, sample, lineup.scripted, tactics, None)
-        compiled.reset()
-        state = compiled.state  # views of the engine's buffers: they follow every step
-    geometry = make_geometry(backend)
     while bool((played < rounds).any()):
         playing = (played < rounds)[:, None]  # [B, 1]
-        actions = random_actions(state.seed, state.battle_id, state.total_turns, n, dt)
-        energy_before = state.energy.clone()
-        if compiled is not None:
-            for i, role in enumerate(ROLES):
-                compiled.env.actions[i] = actions[role].numpy()
-            compiled.step()
-            events = compiled.events
-        else:
-            commands = lineup.merge(sample.commands(state), pal.commands(state, actions, choose))
-            state, events = step(state, commands, validate=False, geometry=geometry)
-            report = pal.after_turn(state, lineup.pal_view(events))
-            sample.after_turn(state, events)
-            choose = {role: report.choose[role] & ~lineup.scripted for role in ROLES}
+        energy_before = match.state.energy.clone()
+        events = match.step()
+        state = match.state
         turns += b
         # team totals of the battles still playing
         victim = events.bullet_victim  # [B, K]
@@ -143,13 +195,7 @@ def play(
                 )
             )
             played = played + over.to(torch.int64)
-            if compiled is not None:
-                compiled.reset(over.numpy())
-                continue
-            state = start_round(state, over)
-            pal.start_round(over)
-            sample.start_round(over, state)
-            choose = {role: torch.where(over[:, None], state.alive & ~lineup.scripted, choose[role]) for role in ROLES}
+            match.restart(over)
     out = []
     for idx, rnd, turn, win in rows:
         for i in idx.tolist():

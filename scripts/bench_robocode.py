@@ -1,0 +1,242 @@
+"""Real Robocode 1.9.3.9 and paltorch side by side: MyFirstTeam against MyFirstTeam, 5 v 5 on 800 x 600.
+
+    python scripts/bench_robocode.py                                  # 20 real rounds; B = 1 and 600 on every backend
+    python scripts/bench_robocode.py --rounds 100 --backend numba --json
+    python scripts/bench_robocode.py --threads 1 --sizes 1,25,600 --seconds 30
+
+Real Robocode runs headless (Java 17 with the ``--add-opens`` flags of spec 18) in one JVM for
+``--rounds`` rounds (after an untimed 1-round battle), timed by ``scripts/robocode/BenchRounds.java`` through the public control API:
+**overall** (BattleStarted to BattleCompleted, so with the time between rounds), **inside rounds**
+(the sum of RoundStarted to RoundEnded) and the process (JVM start included). Its turns are the sum of
+``RoundEndedEvent.getTurns()``. It is skipped, with a message, where Java, javac or the Robocode jar is
+missing (``apt-get install robocode``).
+
+paltorch plays the same battle, the MyFirstTeam port against itself with Robocode 1.9.3.9's naming rule
+(``paltorch.robots.match.Match``), B battles at a time, on every ``--backend``: after a warm-up of
+``--warmup`` turns it steps whole turns, rounds restarting as they end, until ``--seconds`` have passed.
+A battle-turn is one turn of one battle; rounds/s counts the rounds completed in that time ("-" when
+none was). The ratios divide paltorch's battle-turns/s by real Robocode's turns/s, overall and inside
+rounds. On numba each turn is one kernel call from Python, so B = 1 measures that call.
+
+Rows (``--json``): ``engine`` (``robocode 1.9.3.9`` or ``paltorch``), ``backend``, ``B``, ``threads``,
+``seconds``, ``battle_turns``, ``rounds``, ``rounds_per_s``, ``battle_turns_per_s`` and, for paltorch
+when the real engine ran, ``x_overall`` and ``x_in_rounds``. A benchmark, not a test. Bad input: one
+line on stderr, exit 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from paltorch.arena.config import BACKENDS  # noqa: E402
+
+ROBOCODE_JAR = "/usr/share/java/robocode.jar"
+ROBOCODE_DATA = "/usr/share/games/robocode"  # the Debian package's battles/, config/, robots/
+CPU_CONSTANT_NS = 50_000_000  # per-turn robot CPU allowance, as in run_myfirstteam.sh (no skipped turns)
+JAVA_OPTS = [
+    "-Xmx512M", "-Djava.awt.headless=true",
+    "--add-opens", "java.base/sun.net.www.protocol.jar=ALL-UNNAMED",
+    "--add-opens", "java.base/java.lang.reflect=ALL-UNNAMED",
+    "--add-opens", "java.desktop/javax.swing.text=ALL-UNNAMED",
+    "--add-opens", "java.desktop/sun.awt=ALL-UNNAMED",
+    "--add-opens", "java.base/java.lang=ALL-UNNAMED",
+    "--add-opens", "java.base/java.util=ALL-UNNAMED",
+    "-Dsun.io.useCanonCaches=false", "-DNOSECURITY=true",
+]  # fmt: skip
+BATTLE_FILE = """#Battle Properties
+robocode.battleField.width=800
+robocode.battleField.height=600
+robocode.battle.numRounds={rounds}
+robocode.battle.gunCoolingRate=0.1
+robocode.battle.rules.inactivityTime=450
+robocode.battle.hideEnemyNames=false
+robocode.battle.selectedRobots=sampleteam.MyFirstTeam,sampleteam.MyFirstTeam
+"""
+LISTENER = Path(__file__).resolve().parent / "robocode" / "BenchRounds.java"
+
+
+class Skip(Exception):
+    """Real Robocode cannot run here; the message says what is missing."""
+
+
+def robocode_workdir(workdir: Path) -> Path:
+    """The Robocode working dir (created once from the package's data), with a 50 ms per-turn CPU allowance."""
+    if not (workdir / "robots" / "sampleteam").is_dir():
+        if not Path(ROBOCODE_DATA, "robots", "sampleteam").is_dir():
+            raise Skip(f"no Robocode sample robots in {ROBOCODE_DATA} (apt-get install robocode)")
+        shutil.copytree(ROBOCODE_DATA, workdir, dirs_exist_ok=True)
+        for path in [workdir, *workdir.rglob("*")]:
+            path.chmod(path.stat().st_mode | 0o200)
+    (workdir / "battles").mkdir(parents=True, exist_ok=True)
+    props = workdir / "config" / "robocode.properties"
+    props.parent.mkdir(parents=True, exist_ok=True)
+    lines = [
+        ln
+        for ln in (props.read_text().splitlines() if props.exists() else [])
+        if not ln.startswith("robocode.cpu.constant=")
+    ]
+    props.write_text("\n".join([*lines, f"robocode.cpu.constant={CPU_CONSTANT_NS}"]) + "\n")
+    return workdir
+
+
+def bench_real_robocode(rounds: int, seed: int, jar: str, workdir: Path) -> dict:
+    """One headless battle of ``rounds`` rounds in real Robocode, timed by BenchRounds.java."""
+    for tool in ("java", "javac"):
+        if shutil.which(tool) is None:
+            raise Skip(f"'{tool}' not found (a JDK 17 is needed: apt-get install robocode default-jdk)")
+    if not Path(jar).is_file():
+        raise Skip(f"Robocode jar {jar} not found (apt-get install robocode)")
+    wd = robocode_workdir(workdir)
+    with tempfile.TemporaryDirectory(prefix="bench_robocode.") as tmp:
+        subprocess.run(["javac", "-nowarn", "-cp", jar, "-d", tmp, str(LISTENER)], check=True)
+
+        def battle(n: int) -> tuple[dict, float]:
+            path = wd / "battles" / f"bench_myfirstteam_{n}.battle"
+            path.write_text(BATTLE_FILE.format(rounds=n))
+            out = Path(tmp) / "out.json"
+            out.unlink(missing_ok=True)
+            cmd = ["java", *JAVA_OPTS, f"-DWORKINGDIRECTORY={wd}", f"-DRANDOMSEED={seed}", "-cp", f"{jar}:{tmp}",
+                   "BenchRounds", str(path), str(out)]  # fmt: skip
+            t0 = time.perf_counter()
+            proc = subprocess.run(cmd, capture_output=True, text=True)
+            seconds = time.perf_counter() - t0
+            if proc.returncode != 0 or not out.exists():
+                raise RuntimeError(f"real Robocode failed (exit {proc.returncode}):\n{proc.stderr[-2000:]}")
+            return json.loads(out.read_text()), seconds
+
+        battle(1)  # untimed: a new working dir's first battle also builds Robocode's robot database
+        r, process_s = battle(rounds)
+    return {
+        "engine": "robocode 1.9.3.9", "backend": "java", "B": 1, "threads": None, "seconds": r["battle_s"],
+        "battle_turns": r["turns"], "rounds": r["rounds"], "rounds_per_s": r["rounds"] / r["battle_s"],
+        "battle_turns_per_s": r["turns"] / r["battle_s"], "in_rounds_s": r["in_rounds_s"],
+        "turns_per_s_in_rounds": r["turns"] / r["in_rounds_s"], "process_s": process_s, "engine_s": r["engine_s"],
+        "round_stamps_s": r["round_stamps_s"],
+    }  # fmt: skip
+
+
+def bench_paltorch(backend: str, b: int, threads: int, seconds: float, warmup: int, seed: int) -> dict:
+    """B battles of the MyFirstTeam port against itself, stepped for ``seconds`` after ``warmup`` turns."""
+    from paltorch.compiled.threads import set_threads
+    from paltorch.robots.match import Match
+
+    torch.set_num_threads(threads)
+    set_threads(threads)
+    match = Match("sample_team", "sample_team", b, seed=seed, backend=backend)
+
+    def turn() -> int:
+        match.step()
+        over = match.state.round_done  # [B] bool
+        ended = int(over.sum())
+        if ended:
+            match.restart(over)
+        return ended
+
+    for _ in range(warmup):
+        turn()
+    turns = rounds = 0
+    t0 = time.perf_counter()
+    while (elapsed := time.perf_counter() - t0) < seconds:
+        rounds += turn()
+        turns += b
+    return {
+        "engine": "paltorch", "backend": backend, "B": b, "threads": threads, "seconds": elapsed,
+        "battle_turns": turns, "rounds": rounds, "rounds_per_s": rounds / elapsed if rounds else None,
+        "battle_turns_per_s": turns / elapsed,
+    }  # fmt: skip
+
+
+def table(rows: list[dict]) -> str:
+    """The rows as a fixed-width table, the ratios against the real engine last."""
+    head = f"{'engine':18s}{'backend':>8s}{'B':>6s}{'thr':>4s}{'rounds':>8s}{'rounds/s':>10s}{'turns/s':>12s}"
+    lines = [head + f"{'x overall':>11s}{'x in rounds':>12s}"]
+    for r in rows:
+        rps = "-" if r["rounds_per_s"] is None else f"{r['rounds_per_s']:.2f}"
+        thr = "-" if r["threads"] is None else str(r["threads"])
+        line = f"{r['engine']:18s}{r['backend']:>8s}{r['B']:>6d}{thr:>4s}{r['rounds']:>8d}{rps:>10s}"
+        line += f"{r['battle_turns_per_s']:>12,.0f}"
+        if "x_overall" in r:
+            line += f"{r['x_overall']:>10.1f}x{r['x_in_rounds']:>11.1f}x"
+        lines.append(line)
+    real = next((r for r in rows if r["engine"] != "paltorch"), None)
+    if real is not None:
+        lines.append(
+            f"real Robocode: {real['battle_turns']:,} turns in {real['seconds']:.1f} s overall, "
+            f"{real['in_rounds_s']:.1f} s inside rounds ({real['turns_per_s_in_rounds']:,.0f} turns/s), "
+            f"{real['process_s']:.1f} s with the JVM's start"
+        )
+    return "\n".join(lines)
+
+
+def _int_list(p: argparse.ArgumentParser, key: str, text: str) -> list[int]:
+    try:
+        values = [int(s) for s in text.split(",") if s]
+    except ValueError:
+        values = []
+    if not values or min(values) < 1:
+        p.error(f"{key} takes a comma list of integers >= 1, got {text!r}")
+    return values
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--rounds", type=int, default=20, help="rounds of the real Robocode battle (one JVM)")
+    p.add_argument("--sizes", default="1,600", help="comma list of B, the paltorch battles run together")
+    p.add_argument("--backend", default=",".join(BACKENDS), help=f"comma list of paltorch engines {BACKENDS}")
+    p.add_argument("--threads", default="2", help="threads of torch and of the compiled engine (paltorch rows)")
+    p.add_argument("--seconds", type=float, default=20.0, help="timed seconds per paltorch row")
+    p.add_argument("--warmup", type=int, default=5, help="untimed turns before each paltorch row")
+    p.add_argument("--seed", type=int, default=1, help="RANDOMSEED of real Robocode and paltorch's seed")
+    p.add_argument("--jar", default=ROBOCODE_JAR, help="the Robocode 1.9.3.9 jar")
+    p.add_argument(
+        "--workdir", default=str(Path.home() / ".local/share/robocode/1.9.3.9"), help="Robocode's working dir"
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    args = p.parse_args(argv)
+    if args.rounds < 1:
+        p.error(f"--rounds must be >= 1, got {args.rounds}")
+    if args.seconds <= 0 or args.warmup < 0:
+        p.error("--seconds must be > 0 and --warmup >= 0")
+    backends = [s for s in args.backend.split(",") if s]
+    for backend in backends:
+        if backend not in BACKENDS:
+            p.error(f"--backend: unknown backend {backend!r} (allowed: {', '.join(BACKENDS)})")
+    sizes, threads = _int_list(p, "--sizes", args.sizes), _int_list(p, "--threads", args.threads)
+
+    rows, skipped = [], None
+    try:
+        rows.append(bench_real_robocode(args.rounds, args.seed, args.jar, Path(args.workdir).resolve()))
+    except Skip as why:
+        skipped = f"real Robocode skipped: {why}"
+        print(skipped, file=sys.stderr)
+    real = rows[0] if rows else None
+    for backend in backends:
+        for th in threads:
+            for b in sizes:
+                r = bench_paltorch(backend, b, th, args.seconds, args.warmup, args.seed)
+                if real is not None:
+                    r["x_overall"] = r["battle_turns_per_s"] / real["battle_turns_per_s"]
+                    r["x_in_rounds"] = r["battle_turns_per_s"] / real["turns_per_s_in_rounds"]
+                rows.append(r)
+                if not args.json:
+                    print(f"  {backend} B={b} threads={th}: {r['battle_turns_per_s']:,.0f} battle-turns/s", flush=True)
+    if args.json:
+        print(json.dumps({"rows": rows, "skipped": skipped}, indent=1))
+    else:
+        print(table(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

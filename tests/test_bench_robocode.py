@@ -1,0 +1,61 @@
+"""scripts/bench_robocode.py: the paltorch rows, the skip message without Robocode, bad input (no timing asserted)."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+ROBOCODE_JAR = Path("/usr/share/java/robocode.jar")
+
+
+def _bench(*args: str) -> subprocess.CompletedProcess:
+    cmd = [sys.executable, "scripts/bench_robocode.py", "--sizes", "1,2", "--backend", "torch", "--threads", "1",
+           "--seconds", "0.3", "--warmup", "1", *args]  # fmt: skip
+    return subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+
+
+def test_paltorch_rows_and_the_skip_message_without_robocode(tmp_path):
+    out = _bench("--jar", str(tmp_path / "missing.jar"), "--workdir", str(tmp_path / "wd"), "--json")
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert doc["skipped"].startswith("real Robocode skipped: ")
+    assert "missing.jar" in doc["skipped"] or "not found" in doc["skipped"]
+    assert doc["skipped"] in out.stderr
+    rows = doc["rows"]
+    assert [(r["engine"], r["backend"], r["B"], r["threads"]) for r in rows] == [
+        ("paltorch", "torch", 1, 1),
+        ("paltorch", "torch", 2, 1),
+    ]
+    assert all(r["battle_turns"] > 0 and r["battle_turns_per_s"] > 0 and "x_overall" not in r for r in rows)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("--backend", "warp"), "--backend: unknown backend 'warp' (allowed: numba, torch, pymunk)"),
+        (("--sizes", "0"), "--sizes takes a comma list of integers >= 1, got '0'"),
+        (("--rounds", "0"), "--rounds must be >= 1, got 0"),
+    ],
+)
+def test_bad_input_is_one_line(args, message):
+    out = subprocess.run([sys.executable, "scripts/bench_robocode.py", *args], cwd=ROOT, capture_output=True, text=True)
+    assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr
+
+
+@pytest.mark.skipif(
+    shutil.which("javac") is None or not ROBOCODE_JAR.is_file(), reason="real Robocode not installed (a benchmark)"
+)
+def test_real_robocode_row_and_ratios(tmp_path):
+    out = _bench("--rounds", "1", "--workdir", str(tmp_path / "wd"), "--json")
+    assert out.returncode == 0, out.stderr
+    real, *ours = json.loads(out.stdout)["rows"]
+    assert real["engine"] == "robocode 1.9.3.9" and real["rounds"] == 1 and real["battle_turns"] > 0
+    assert 0 < real["in_rounds_s"] <= real["seconds"] < real["process_s"]
+    for r in ours:
+        assert r["x_overall"] == pytest.approx(r["battle_turns_per_s"] / real["battle_turns_per_s"])
