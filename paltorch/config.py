@@ -24,7 +24,7 @@ from paltorch.arena.constants import (
 )
 from paltorch.loops import check_loop
 from paltorch.metrics.energy_derivative import EPOCH_ROUNDS
-from paltorch.pal.personality import PERSONALITIES, ROLES
+from paltorch.pal.personality import ADJUSTMENTS, PERSONALITIES, ROLES
 from paltorch.robots.tactics import Tactics
 
 OPPONENTS = ("static", "learning")  # Study I: MyFirstTeam; Study II: the same PAL learner, personality none
@@ -76,6 +76,7 @@ class LearnerSettings:
     alpha: float = 0.1  # [A] learning rate, in [0, 1]
     gamma: float = 0.9  # [A] discount, in [0, 1]
     epsilon: float = 0.1  # [A] exploration rate, in [0, 1]
+    reward_adjustment: str = "scale"  # Eq. 3 on negative base rewards: scale (as printed), gains, bonus
 
 
 def _tactics_settings() -> type:
@@ -263,6 +264,7 @@ def validate(cfg: TrainConfig) -> TrainConfig:
     _choice("opponent", cfg.opponent.name, OPPONENTS)
     for key in ("alpha", "gamma", "epsilon"):
         _unit(f"learner.{key}", getattr(cfg.learner, key))
+    _choice("learner.reward_adjustment", cfg.learner.reward_adjustment, ADJUSTMENTS)
     tactics = cfg.tactics if isinstance(cfg.tactics, dict) else dataclasses.asdict(cfg.tactics)
     try:
         Tactics.from_dict(tactics)

@@ -17,7 +17,7 @@ from torchrl.envs import TransformedEnv
 from paltorch.envs import BattleEnv
 from paltorch.loops import check_loop
 from paltorch.metrics.energy_derivative import team_ed
-from paltorch.pal.personality import ROLES, check_personality
+from paltorch.pal.personality import ROLES, check_adjustment, check_personality
 from paltorch.pal.qtable import EpsilonGreedyPolicy, QTables, TabularQLearner
 from paltorch.pal.transforms import PersonalityReward
 
@@ -40,14 +40,17 @@ def build(
     gamma: float = 0.9,
     epsilon: float = 0.1,
     seed: int = 0,
+    reward_adjustment: str = "scale",
     **env_kwargs,
 ) -> tuple[TransformedEnv, EpsilonGreedyPolicy, TabularQLearner]:
     """The env (with the personality transform), the policy and the learner of one or more cases.
 
     ``personality``: role -> personality of team 0, one name for all battles or one per battle
-    (default ``none``); team 1 is always ``none``. ``env_kwargs`` go to ``BattleEnv`` (e.g.
-    ``battle_ids``, ``tactics``, ``max_round_turns``).
+    (default ``none``); team 1 is always ``none``. ``reward_adjustment``: Eq. 3 on negative base
+    rewards (``PersonalityReward``; ``scale`` is the paper's). ``env_kwargs`` go to ``BattleEnv``
+    (e.g. ``battle_ids``, ``tactics``, ``max_round_turns``).
     """
+    check_adjustment("reward_adjustment", reward_adjustment)
     personality = dict(personality or {})
     for role in personality:
         if role not in ROLES:
@@ -62,7 +65,7 @@ def build(
             check_personality(role, name)
     base = BattleEnv(num_battles=num_battles, opponent=opponent, seed=seed, **env_kwargs)
     table = {role: [[name, "none"] for name in names[role]] for role in ROLES}
-    env = TransformedEnv(base, PersonalityReward(table, dtype=base.float_dtype))
+    env = TransformedEnv(base, PersonalityReward(table, dtype=base.float_dtype, adjustment=reward_adjustment))
     tables = QTables(num_battles, 2, base.robots_per_team, dtype=base.float_dtype, device=base.device)
     policy = EpsilonGreedyPolicy(tables, epsilon, seed=seed, battle_ids=base.battle_ids)
     learner = TabularQLearner(tables, alpha=alpha, gamma=gamma)

@@ -103,6 +103,18 @@ def _comparable(cfg: TrainConfig) -> dict:
     return d
 
 
+def _with_defaults(stored: dict, defaults: dict) -> dict:
+    """A run's stored config with the keys added since it was written, at their defaults (which
+    reproduce the numbers of the code that wrote it)."""
+    out = dict(stored)
+    for key, value in defaults.items():
+        if key not in out:
+            out[key] = value
+        elif isinstance(value, dict) and isinstance(out[key], dict):
+            out[key] = _with_defaults(out[key], value)
+    return out
+
+
 def _first_difference(a, b, prefix: str = "") -> str:
     if isinstance(a, dict) and isinstance(b, dict):
         for key in sorted(set(a) | set(b)):
@@ -171,8 +183,9 @@ def run(cfg: TrainConfig) -> RunResult:
     batch = CaseBatch(cfg.cases(), e.replications)
     if resuming:
         state = load_checkpoint(run_dir)
-        if _comparable(cfg) != state["config"]:
-            diff = _first_difference(_comparable(cfg), state["config"])
+        stored = _with_defaults(state["config"], _comparable(TrainConfig()))
+        if _comparable(cfg) != stored:
+            diff = _first_difference(_comparable(cfg), stored)
             raise ConfigError(f"resume: the run in {str(run_dir)!r} has a different config ({diff})")
         env, policy, learner, td, rec = (state[k] for k in ("env", "policy", "learner", "td", "recorder"))
         logged, turns_before = state["logged_rounds"], state["turns"]
@@ -184,6 +197,7 @@ def run(cfg: TrainConfig) -> RunResult:
         env, policy, learner = build(
             batch.num_battles, batch.opponents(), batch.personalities(),
             alpha=cfg.learner.alpha, gamma=cfg.learner.gamma, epsilon=cfg.learner.epsilon, seed=cfg.seed,
+            reward_adjustment=cfg.learner.reward_adjustment,
             tactics=Tactics(**dataclasses.asdict(cfg.tactics)), battle_ids=batch.battle_ids(),
             robots_per_team=a.robots_per_team, width=a.width, height=a.height, gun_cooling_rate=a.gun_cooling_rate,
             inactivity_time=a.inactivity_time, round_tail_turns=a.round_tail_turns, max_round_turns=a.max_round_turns,

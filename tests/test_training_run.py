@@ -93,6 +93,32 @@ def test_resume_checks_the_folder_and_the_config(tmp_path, reference):
                    training={"loop": "torchrl"}))  # fmt: skip
 
 
+def test_a_run_written_before_a_config_key_existed_resumes_at_its_default(tmp_path, reference):
+    """Keys added later (``learner.reward_adjustment``) take their defaults, which give the old numbers."""
+    import shutil
+
+    from paltorch.outputs import CHECKPOINT_FILE
+
+    old = tmp_path / "old"
+    shutil.copytree(reference, old)
+    state = load_checkpoint(old)
+    del state["config"]["learner"]["reward_adjustment"]
+    torch.save(state, old / CHECKPOINT_FILE)
+    again = run(config(old, opponent={"name": "learning"}, commander={"name": "FN"}, resume=True))
+    assert again.resumed
+    with pytest.raises(
+        ConfigError, match=r"different config \(learner.reward_adjustment: 'scale' in the run, 'gains' now"
+    ):
+        run(config(old, opponent={"name": "learning"}, commander={"name": "FN"}, resume=True,
+                   learner={"reward_adjustment": "gains"}))  # fmt: skip
+
+
+def test_an_unknown_reward_adjustment_is_refused(tmp_path):
+    with pytest.raises(ConfigError, match=r"learner.reward_adjustment must be one of \['scale', 'gains', 'bonus'\]"):
+        run(config(tmp_path, learner={"reward_adjustment": "half"}))
+    assert not tmp_path.joinpath("run.json").exists()
+
+
 def _signal_when(folder: Path, rounds: int, sig: int) -> threading.Thread:
     """Sends ``sig`` to this process once the run has finished ``rounds`` rounds (run.json)."""
 

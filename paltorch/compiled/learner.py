@@ -10,9 +10,10 @@ gives the same numbers bit for bit:
   ``int(u1 * A)`` if ``u0 < epsilon``, else the greedy action with ties broken by the largest key
   ``u[2 + a]``, the first on equal keys, as ``torch.argmax``); it also remembers ``(s, a)``
   (``TabularQLearner.remember_choices``) and counts the choice (``RoundRecorder.count_choices``).
-- ``learn_completed``: Eq. 3 ``r_adj = r_base * factor[team, running action]`` and the in-place
-  Eq. 1 update ``Q(s, a) += alpha (r_adj + gamma max Q(s') (1 - terminal) - Q(s, a))``, the
-  bootstrap read before the write, in torch's operation order.
+- ``learn_role``: Eq. 3 ``r_adj = r_base * factor[team, running action]`` (``loss_factor`` when
+  ``r_base < 0``, ``learner.reward_adjustment``) and the in-place Eq. 1 update
+  ``Q(s, a) += alpha (r_adj + gamma max Q(s') (1 - terminal) - Q(s, a))``, the bootstrap read before
+  the write, in torch's operation order.
 - ``record_round``: the round's row of ``RoundRecorder`` (robot EDs, decisive turn, winner, shots,
   hits, turns fought, action counts). The team ED, a mean over the team's robots, is left to torch
   (``paltorch.loops.fused_loop.FusedLoop``), whose reduction order of ``mean`` is its own.
@@ -38,7 +39,8 @@ LEARN_FIELDS = (
     "q_commander", "q_driver", "q_gunner",  # [B, T, R, S, A] float64 Q-tables (QTables.tables)
     "start_state_commander", "start_state_driver", "start_state_gunner",  # [B, T, R] int64 s of the running action
     "start_action_commander", "start_action_driver", "start_action_gunner",  # [B, T, R] int64 its a
-    "factor_commander", "factor_driver", "factor_gunner",  # [B, T, A] float64 Eq. 3 factors
+    "factor_commander", "factor_driver", "factor_gunner",  # [B, T, A] float64 Eq. 3 factors (base reward >= 0)
+    "loss_factor_commander", "loss_factor_driver", "loss_factor_gunner",  # [B, T, A] float64 (base reward < 0)
     "seed", "battle_ids", "calls",  # [B] int64: the policy's stream keys and call counter
 )  # fmt: skip
 LearnArrays = namedtuple("LearnArrays", LEARN_FIELDS)
@@ -72,6 +74,7 @@ def learn_arrays(policy, reward_transform, learner) -> LearnArrays:
         *(_view(getattr(learner, f"start_state_{r}")) for r in _ROLES),
         *(_view(getattr(learner, f"start_action_{r}")) for r in _ROLES),
         *(_view(getattr(reward_transform, f"factor_{r}")) for r in _ROLES),
+        *(_view(getattr(reward_transform, f"loss_factor_{r}")) for r in _ROLES),
         _view(policy.seed),
         _view(policy.battle_ids),
         _view(policy.calls),
@@ -152,17 +155,19 @@ def q_update(q, s: int, a: int, reward: float, s_next: int, terminal: bool, alph
 
 @jit
 def learn_role(
-    b: int, role: int, q, start_state, start_action, factor, completed, terminal, reward, running_action,
-    state_index, alpha: float, gamma: float,
+    b: int, role: int, q, start_state, start_action, factor, loss_factor, completed, terminal, reward,
+    running_action, state_index, alpha: float, gamma: float,
 ) -> None:  # fmt: skip
     """``PersonalityReward`` (Eq. 3) and ``TabularQLearner.update`` (Eq. 1) for one role of battle
-    ``b``: every agent whose action completed at this turn learns once."""
+    ``b``: every agent whose action completed at this turn learns once. ``factor`` multiplies a base
+    reward >= 0, ``loss_factor`` a negative one (``learner.reward_adjustment``)."""
     teams, per_team = q.shape[1], q.shape[2]
     for i in range(teams * per_team):
         if not completed[role, b, i]:
             continue
         t, r = i // per_team, i % per_team
-        adjusted = reward[role, b, i] * factor[b, t, running_action[role, b, i]]
+        base, action = reward[role, b, i], running_action[role, b, i]
+        adjusted = base * (loss_factor[b, t, action] if base < 0.0 else factor[b, t, action])
         q_update(q[b, t, r], start_state[b, t, r], start_action[b, t, r], adjusted, state_index[b, i],
                  terminal[role, b, i], alpha, gamma)  # fmt: skip
 

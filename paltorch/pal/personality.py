@@ -4,6 +4,12 @@ A personality is the preference vector ``A = (A_S, A_N, A_T, A_F)`` with entries
 action's tally counts its S, N, T, F activations. Eq. 3 scales a base reward by
 ``1 + A . tally[action]``. Personalities are held per battle, team and role (``[B, T]`` per role),
 so that one batch can hold different cases.
+
+``ADJUSTMENTS`` are the ways Eq. 3 may treat a negative base reward (``learner.reward_adjustment``):
+``scale``, the paper's equation as printed (every reward is multiplied, so a preferred action's
+losses grow too); ``gains`` (only positive rewards are scaled); ``bonus`` (a preference makes a loss
+smaller: ``r * (2 - factor)``, i.e. ``r + |r| A . tally`` for ``r < 0``). Each is a pair of factors,
+one for ``r >= 0`` and one for ``r < 0``.
 """
 
 from __future__ import annotations
@@ -56,6 +62,15 @@ PERSONALITIES: dict[str, tuple[int, int, int, int]] = {
 }
 
 
+ADJUSTMENTS = ("scale", "gains", "bonus")  # learner.reward_adjustment; "scale" is the paper's Eq. 3
+
+
+def check_adjustment(key: str, name: str) -> None:
+    """``ValueError`` naming ``key`` unless ``name`` is one of ``ADJUSTMENTS``."""
+    if name not in ADJUSTMENTS:
+        raise ValueError(f"{key} must be one of {list(ADJUSTMENTS)}, got {name!r}")
+
+
 def check_personality(key: str, name: str) -> None:
     """``ValueError`` naming ``key`` unless ``name`` is a known personality."""
     if name not in PERSONALITIES:
@@ -91,3 +106,14 @@ def reward_factors(
         )  # [B, T, 4]
         out[role] = 1.0 + a @ tally(role, dtype, device).T  # [B, T, A]
     return out
+
+
+def loss_factors(factors: Mapping[str, Tensor], adjustment: str = "scale") -> dict[str, Tensor]:
+    """The factors that multiply a negative base reward, ``[B, T, A]`` per role, for ``adjustment``
+    (``factors``: ``reward_factors``' factors, which multiply the others)."""
+    check_adjustment("adjustment", adjustment)
+    if adjustment == "scale":
+        return {role: f.clone() for role, f in factors.items()}
+    if adjustment == "gains":
+        return {role: torch.ones_like(f) for role, f in factors.items()}
+    return {role: 2.0 - f for role, f in factors.items()}

@@ -4,7 +4,8 @@
 ``running_action``, else the step's ``action``), per role, with the
 personality ``A`` of the agent's battle and team (DESIGN §3.5). The base reward is kept as
 ``(role, "reward_base")`` for logging; ``(role, "reward")`` becomes the adjusted one. A personality
-of ``none`` is the identity (its factor is exactly 1).
+of ``none`` is the identity (its factor is exactly 1). ``adjustment`` picks how a negative base
+reward is treated (``paltorch.pal.personality.ADJUSTMENTS``; ``scale``, the paper's, multiplies it too).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from tensordict import TensorDictBase
 from torch import Tensor
 from torchrl.envs import Transform
 
-from paltorch.pal.personality import ROLES, reward_factors
+from paltorch.pal.personality import ROLES, loss_factors, reward_factors
 
 
 class PersonalityReward(Transform):
@@ -26,18 +27,36 @@ class PersonalityReward(Transform):
         personalities: role -> ``B`` rows of ``T`` personality names (battle, team); see
             ``paltorch.pal.personality.reward_factors``.
         dtype: dtype of the factors (the env's reward dtype).
+        adjustment: ``scale`` (Eq. 3 as printed), ``gains`` or ``bonus``: the factor of a negative
+            base reward (``loss_factors``).
     """
 
     def __init__(
-        self, personalities: Mapping[str, Sequence[Sequence[str]]], dtype: torch.dtype = torch.float64
+        self,
+        personalities: Mapping[str, Sequence[Sequence[str]]],
+        dtype: torch.dtype = torch.float64,
+        adjustment: str = "scale",
     ) -> None:
         super().__init__(in_keys=[(r, "reward") for r in ROLES], out_keys=[(r, "reward") for r in ROLES])
-        for role, factor in reward_factors(personalities, dtype).items():
-            self.register_buffer(f"factor_{role}", factor)  # [B, T, A]
+        factors = reward_factors(personalities, dtype)
+        for role, factor in factors.items():
+            self.register_buffer(f"factor_{role}", factor)  # [B, T, A] for base rewards >= 0
+        self._set_adjustment(adjustment, factors)
 
-    def factor(self, role: str, action: Tensor) -> Tensor:
-        """``action [B, ..., T, R] -> [B, ..., T, R]`` Eq. 3 factor of each agent's action."""
-        f = getattr(self, f"factor_{role}")  # [B, T, A]
+    def _set_adjustment(self, adjustment: str, factors: Mapping[str, Tensor]) -> None:
+        self.adjustment = adjustment
+        for role, factor in loss_factors(factors, adjustment).items():  # derived: not in the state dict
+            self.register_buffer(f"loss_factor_{role}", factor, persistent=False)  # [B, T, A] for rewards < 0
+
+    def __setstate__(self, state: dict) -> None:
+        super().__setstate__(state)
+        if "adjustment" not in self.__dict__:  # pickled before reward_adjustment existed: the paper's Eq. 3
+            self._set_adjustment("scale", {r: getattr(self, f"factor_{r}") for r in ROLES})
+
+    def factor(self, role: str, action: Tensor, which: str = "factor") -> Tensor:
+        """``action [B, ..., T, R] -> [B, ..., T, R]`` Eq. 3 factor of each agent's action
+        (``which="loss_factor"``: the factor of a negative base reward)."""
+        f = getattr(self, f"{which}_{role}")  # [B, T, A]
         b, t, a = f.shape
         extra = action.dim() - 3  # time dims of offline data
         f = f.view(b, *([1] * extra), t, 1, a).expand(*action.shape, a)
@@ -52,8 +71,11 @@ class PersonalityReward(Transform):
             action = reward_td.get((role, "running_action"), None)  # the action that completed
             if action is None:
                 action = action_td.get((role, "action"))
-            factor = self.factor(role, action)
-            reward_td.set((role, "reward"), base * factor[..., None].to(base.dtype))
+            factor = self.factor(role, action)[..., None].to(base.dtype)  # [B, ..., T, R, 1]
+            if self.adjustment != "scale":
+                loss = self.factor(role, action, "loss_factor")[..., None].to(base.dtype)
+                factor = torch.where(base < 0, loss, factor)
+            reward_td.set((role, "reward"), base * factor)
         return reward_td
 
     def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:

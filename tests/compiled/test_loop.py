@@ -16,12 +16,12 @@ CASES = [(opponent, role, name) for opponent in ("static", "learning") for role 
 TURNS = 1500
 
 
-def _objects(cases, rounds: int, max_round_turns: int | None = None, seed: int = 5):
+def _objects(cases, rounds: int, max_round_turns: int | None = None, seed: int = 5, adjustment: str = "scale"):
     b = len(cases)
     personality = {role: [name if r == role else "none" for _, r, name in cases] for role in ROLES}
     env, policy, learner = build(
         b, [o for o, _, _ in cases], personality, seed=seed, backend="numba", max_round_turns=max_round_turns,
-        alpha=0.2, gamma=0.8, epsilon=0.3,
+        alpha=0.2, gamma=0.8, epsilon=0.3, reward_adjustment=adjustment,
     )  # fmt: skip
     return env, policy, learner, RoundRecorder(b, rounds, 2, 5, torch.float64, "cpu")
 
@@ -100,6 +100,19 @@ def test_battles_stop_after_their_last_round():
     assert bool((b[3].done_rounds == 3).all())
     assert bool((b[1].calls <= a[1].calls).all())
     assert int(FusedLoop(*b).play(100)) == 0  # nothing left to play
+
+
+@pytest.mark.parametrize("adjustment", ["gains", "bonus"])
+def test_both_loops_give_the_same_numbers_with_each_reward_adjustment(adjustment):
+    """``learner.reward_adjustment``'s variants of Eq. 3 (another factor for negative base rewards):
+    bit-identical in both loops, and not the paper's numbers."""
+    cases = CASES[::2]
+    a = torchrl_loop(_objects(cases, rounds=3, max_round_turns=150, seed=3, adjustment=adjustment))
+    b = fused_loop(_objects(cases, rounds=3, max_round_turns=150, seed=3, adjustment=adjustment), 100)
+    assert_same_learning(a, b, calls=False)
+    paper = fused_loop(_objects(cases, rounds=3, max_round_turns=150, seed=3), 100)
+    for role in ROLES:
+        assert not torch.equal(paper[2].tables.tables[role], b[2].tables.tables[role]), role
 
 
 def test_the_fused_loop_needs_the_numba_engine():

@@ -79,7 +79,9 @@ def test_personalities_per_battle():
 def test_inside_transformed_env():
     b = 3
     pers = {"commander": [["FN", "none"]] * b, "driver": [["TN", "none"]] * b, "gunner": [["FS", "none"]] * b}
-    env = TransformedEnv(BattleEnv(num_battles=b, opponent="learning", seed=4, backend="torch"), PersonalityReward(pers))
+    env = TransformedEnv(
+        BattleEnv(num_battles=b, opponent="learning", seed=4, backend="torch"), PersonalityReward(pers)
+    )
     check_env_specs(env)
     assert ("commander", "reward_base") in env.reward_keys
     torch.manual_seed(0)
@@ -96,3 +98,40 @@ def test_inside_transformed_env():
 def test_unknown_personality_is_a_clear_error():
     with pytest.raises(ValueError, match=r"commander\[0\]\[0\] must be one of"):
         PersonalityReward({"commander": [["XY", "none"]], "driver": [["none", "none"]], "gunner": [["none", "none"]]})
+
+
+@pytest.mark.parametrize(
+    ("adjustment", "gain", "loss"),
+    [("scale", 7.5 * 3, -4.0 * 3), ("gains", 7.5 * 3, -4.0), ("bonus", 7.5 * 3, -4.0 * (2 - 3))],
+)
+def test_reward_adjustments_of_negative_rewards(adjustment, gain, loss):
+    """``learner.reward_adjustment``: the factor of a negative base reward (commander FN, action 0:
+    factor 3); positive rewards are scaled by Eq. 3 in every variant."""
+    t = PersonalityReward({r: [["FN", "none"]] for r in ROLES}, adjustment=adjustment)
+    actions = {r: torch.zeros(1, 2, 1, dtype=torch.int64) for r in ROLES}
+    for base, expected in ((7.5, gain), (-4.0, loss), (0.0, 0.0)):
+        rewards = {r: torch.full((1, 2, 1, 1), base, dtype=torch.float64) for r in ROLES}
+        got = t(offline_td(actions, rewards))["next", "commander", "reward"][0, :, 0, 0]
+        assert got.tolist() == [expected, base]  # team 1 (none) is never changed
+
+
+def test_unknown_reward_adjustment_is_a_clear_error():
+    with pytest.raises(ValueError, match=r"adjustment must be one of \['scale', 'gains', 'bonus'\], got 'half'"):
+        PersonalityReward({r: [["FN", "none"]] for r in ROLES}, adjustment="half")
+
+
+def test_a_transform_pickled_before_reward_adjustment_loads_as_the_paper():
+    """Checkpoints written before ``reward_adjustment`` existed hold transforms without it."""
+    import pickle
+
+    t = PersonalityReward({r: [["FN", "none"]] for r in ROLES}, adjustment="gains")
+    state = t.__getstate__()
+    state.pop("adjustment")
+    for r in ROLES:
+        state["_buffers"].pop(f"loss_factor_{r}")
+    old = PersonalityReward.__new__(PersonalityReward)
+    old.__setstate__(state)
+    loaded = pickle.loads(pickle.dumps(old))
+    assert loaded.adjustment == "scale" and "loss_factor_commander" not in loaded.state_dict()
+    for r in ROLES:
+        assert torch.equal(getattr(loaded, f"loss_factor_{r}"), getattr(loaded, f"factor_{r}"))
