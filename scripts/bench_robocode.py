@@ -5,10 +5,11 @@
     python scripts/bench_robocode.py --threads 1 --sizes 1,25,600 --seconds 30
 
 Real Robocode runs headless (Java 17 with the ``--add-opens`` flags of spec 18) in one JVM for
-``--rounds`` rounds (after an untimed 1-round battle), timed by ``scripts/robocode/BenchRounds.java`` through the public control API:
+``--rounds`` rounds, after an untimed 1-round battle (a new working dir's first battle builds the
+robot database), timed by ``scripts/robocode/BenchRounds.java`` through the public control API:
 **overall** (BattleStarted to BattleCompleted, so with the time between rounds), **inside rounds**
-(the sum of RoundStarted to RoundEnded) and the process (JVM start included). Its turns are the sum of
-``RoundEndedEvent.getTurns()``. It is skipped, with a message, where Java, javac or the Robocode jar is
+(the sum of RoundStarted to RoundEnded) and the process (JVM start included). Its turns are the sum
+of ``RoundEndedEvent.getTurns()``. It is skipped, with a message, where Java, javac or the Robocode jar is
 missing (``apt-get install robocode``).
 
 paltorch plays the same battle, the MyFirstTeam port against itself with Robocode 1.9.3.9's naming rule
