@@ -3,7 +3,8 @@
     python scripts/report.py SWEEP_DIR [--out DIR]
 
 Reads every case folder (case.json + metrics.npz) below SWEEP_DIR and writes fig4.png ... fig9.png,
-report.md and report.json into --out (default SWEEP_DIR). Bad input: one line on stderr, exit 2.
+report.md, report.json and epoch_curves.csv into --out (default SWEEP_DIR). Bad input: one line on
+stderr, exit 2.
 """
 
 from __future__ import annotations

@@ -1,13 +1,14 @@
 """The report of a sweep: Figures 4-9, the case table, the tests and a verdict per paper finding.
 
     from paltorch.report import make_report
-    make_report("outputs/sweep")   # writes fig4.png ... fig9.png, report.md, report.json there
+    make_report("outputs/sweep")   # writes fig4.png ... fig9.png, report.md, report.json, epoch_curves.csv there
 
 Reads every ``case.json`` + ``metrics.npz`` folder below the sweep (see ``load``); imports no hydra.
 """
 
 from __future__ import annotations
 
+import csv
 import json
 from pathlib import Path
 
@@ -17,7 +18,7 @@ from paltorch.report.findings import findings
 from paltorch.report.load import load_sweep
 from paltorch.report.markdown import render
 
-__all__ = ["ReportError", "ReportWarning", "make_report"]
+__all__ = ["CURVE_COLUMNS", "ReportError", "ReportWarning", "make_report", "write_epoch_curves"]
 
 
 def make_report(sweep_dir: str | Path, out_dir: str | Path | None = None) -> Path:
@@ -38,6 +39,25 @@ def make_report(sweep_dir: str | Path, out_dir: str | Path | None = None) -> Pat
     doc["figures"] = draw_figures(doc, out)
     doc["findings"] = findings(doc)
     (out / "report.json").write_text(json.dumps(doc, indent=1, allow_nan=False))
+    write_epoch_curves(doc, out / "epoch_curves.csv")
     path = out / "report.md"
     path.write_text(render(doc))
     return path
+
+
+CURVE_COLUMNS = ("case", "table6_case", "study", "opponent", "commander", "driver", "gunner", "replications",
+                 "epoch", "round", "team_ed_mean", "team_ed_se")  # fmt: skip
+
+
+def write_epoch_curves(doc: dict, path: Path) -> None:
+    """Every case's learning curve as CSV, one row per whole epoch: the team-0 ED's mean and SE over
+    replications at the epoch ending at ``round`` (the curves of the figures, without the raw metrics)."""
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(CURVE_COLUMNS)
+        for c in doc["cases"]:
+            head = [c["name"], c["table6_case"], c["study"], c["opponent"], c["commander"], c["driver"], c["gunner"],
+                    c["replications"]]  # fmt: skip
+            curve = zip(c["curve"]["x"], c["curve"]["mean"], c["curve"]["se"], strict=True)
+            for e, (x, mean, se) in enumerate(curve, start=1):
+                w.writerow([*head, e, x, repr(float(mean)), repr(float(se))])

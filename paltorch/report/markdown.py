@@ -52,7 +52,7 @@ def _case_table(doc: dict) -> str:
 
 
 def _figures(doc: dict) -> str:
-    lines = ["## Figures 4-9", ""]
+    lines = ["## Figures 4-9", "", "Every case's epoch curve (mean and s.e. over replications): `epoch_curves.csv`.", ""]
     for spec in FIGURES:
         g, title = doc["groups"][spec.key], f"Figure {spec.number}: Study {spec.study}, {spec.role}"
         missing = ", ".join(

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from matplotlib import image
 
-from paltorch.report import ReportError, ReportWarning, make_report
+from paltorch.report import CURVE_COLUMNS, ReportError, ReportWarning, make_report
 from paltorch.report.paper import FIGURES, TABLE6
 from tests.report.sweep import DESIGN, write_case, write_paper_sweep
 
@@ -97,6 +97,21 @@ def test_report_json_matches_numpy(full):
     study1 = np.concatenate([v[:, -1] - v[:, 0] for key, v in last.items() if key[0] == "I"])
     assert doc["trends"]["I"]["test"]["mean_difference"] == pytest.approx(study1.mean(), abs=1e-12)
     assert doc["trends"]["I"]["test"]["n"] == 48
+
+
+def test_epoch_curves_csv_holds_the_report_curves(full):
+    import csv
+
+    root, _, doc = full
+    with open(root / "epoch_curves.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 24 * 2 and list(rows[0]) == list(CURVE_COLUMNS)
+    for c in doc["cases"]:
+        mine = [r for r in rows if r["case"] == c["name"]]
+        assert [int(r["round"]) for r in mine] == c["curve"]["x"] and [r["epoch"] for r in mine] == ["1", "2"]
+        assert [float(r["team_ed_mean"]) for r in mine] == c["curve"]["mean"]  # exact: written with repr
+        assert [float(r["team_ed_se"]) for r in mine] == c["curve"]["se"]
+        assert {r["study"] for r in mine} == {c["study"]} and {r["replications"] for r in mine} == {"4"}
 
 
 def test_partial_sweep_draws_what_it_can(tmp_path):
