@@ -118,11 +118,25 @@ def group(sweep_dir: Path, spec: FigureSpec, members: dict[str, Case]) -> dict:
             "se": _num(se),
         }
     reason = group_reason(out)
+    curves = [mean_se(case_epochs(members[p]))[0] for p in PERSONALITIES if p in members]  # [E] each
+    out["magnitude"] = magnitude(spec.y_axis, curves)
     out["anova"] = _test(None if reason else anova([last[p] for p in PERSONALITIES]))
     out["welch_fn_ts"] = _pair("FN", "TS", last, reason)
     out["close_pairs"] = [_pair(a, b, last, reason) for a, b in spec.close_pairs]
     out["reason"] = reason or (None if out["anova"] else "no spread in the last-epoch values")
     return out
+
+
+def magnitude(axis: tuple[float, float], curves: list[np.ndarray]) -> dict | None:
+    """Where a figure's curves (epoch means over replications, energy/turn) lie against the paper's y
+    axis: their range and the share of their points inside the axis range (None without points)."""
+    values = np.concatenate([np.asarray(c, dtype=np.float64).ravel() for c in curves]) if curves else np.zeros(0)
+    if values.size == 0 or not np.isfinite(values).all():
+        return None
+    lo, hi = axis
+    inside = float(((values >= lo) & (values <= hi)).mean())
+    return {"paper_axis": [lo, hi], "ours": [float(values.min()), float(values.max())], "inside": inside,
+            "points": int(values.size)}  # fmt: skip
 
 
 def group_reason(g: dict) -> str | None:

@@ -23,6 +23,9 @@ DECISION_RULES = (
     "The study notes are checked as (last-epoch minus first-epoch) mean team-0 ED > 0 for Study I and < 0 for "
     "Study II, with a one-sided paired t-test over all replications of the study's figure cases, pooled; "
     f"supported when p < {ALPHA}. The plateau / flattening part of the notes is not tested.",
+    "The magnitude of each figure is compared with the paper's y axis (the range its curves were drawn in): "
+    "supported when at least half of the figure's epoch means (over replications) lie inside that range. It does "
+    "not change the figure's verdict.",
     '"Cannot tell": a case of the group is missing, a group has fewer than 2 replications, a case has no whole '
     'epoch (trend tests: fewer than 2 epochs), or the values have no spread; such tests are "not computable".',
 )
@@ -35,6 +38,22 @@ def findings(doc: dict) -> list[dict]:
 
 
 def figure_finding(spec: FigureSpec, g: dict) -> dict:
+    """The verdict on one figure's finding, from its group's tests, with its magnitude check."""
+    out = _figure_claim(spec, g)
+    m = g.get("magnitude")
+    if m is not None:
+        verdict = SUPPORTS if m["inside"] >= 0.5 else NOT_SUPPORTS
+        out["magnitude"] = m | {"verdict": verdict}
+        (lo, hi), (a, b) = m["paper_axis"], m["ours"]
+        whose = "the paper's magnitude" if verdict == SUPPORTS else "not the paper's magnitude"
+        out["sentence"] += (
+            f" Magnitude: the curves span {signed(a)} to {signed(b)} energy/turn, the paper's axis {lo:+.2f} to "
+            f"{hi:+.2f}; {m['inside']:.0%} of the {m['points']} epoch means lie inside it ({whose})."
+        )
+    return out
+
+
+def _figure_claim(spec: FigureSpec, g: dict) -> dict:
     """The verdict on one figure's finding, from its group's tests."""
     head = f'Figure {spec.number} (Study {spec.study}, {spec.role}), paper: "{spec.finding}".'
     out = {"key": spec.key, "finding": spec.finding, "claim": spec.claim, "partial": []}

@@ -99,6 +99,23 @@ def test_report_json_matches_numpy(full):
     assert doc["trends"]["I"]["test"]["n"] == 48
 
 
+def test_magnitude_against_the_papers_axes(full):
+    """Each figure's curves against the paper's y axis: the designed levels lie inside every axis."""
+    from paltorch.report.analysis import magnitude
+
+    _, md, doc = full
+    for f in doc["findings"][:6]:
+        m, spec = f["magnitude"], next(s for s in FIGURES if s.key == f["key"])
+        assert m["verdict"] == "supports" and m["inside"] >= 0.75 and m["points"] == 4 * 2
+        assert m["paper_axis"] == list(spec.y_axis) and "Magnitude: the curves span" in f["sentence"]
+    fig6 = doc["groups"]["fig6"]["magnitude"]
+    assert fig6["ours"] == pytest.approx([-0.32, -0.20], abs=1e-12)  # TS's first level, FN's last
+    assert "lie inside it (the paper's magnitude)." in md
+    far = magnitude((-0.20, -0.08), [np.array([-0.45, -0.40]), np.array([-0.50, -0.10])])
+    assert far == {"paper_axis": [-0.20, -0.08], "ours": [-0.50, -0.10], "inside": 0.25, "points": 4}
+    assert magnitude((-0.2, -0.1), []) is None and magnitude((-0.2, -0.1), [np.zeros(0)]) is None
+
+
 def test_epoch_curves_csv_holds_the_report_curves(full):
     import csv
 
