@@ -4,14 +4,19 @@ The first use of the compiled engine compiles its kernels (minutes on a 2-core m
 cached). When the selected tests include some that run the engine, the session starts
 ``python -m paltorch.compiled.warmup`` in a subprocess at once, runs the tests that need no
 compiled env kernel first (on the other core), and makes the first test that does need it wait for
-the warm-up, so that nothing is compiled twice. ``PALTORCH_NO_WARMUP=1`` turns this off.
+the warm-up, so that nothing is compiled twice. The warm-up holds an exclusive ``flock`` on a lock
+file while it runs, and a test that needs the kernels takes a shared lock on it first: so with
+pytest-xdist (``-n 2``, the default in ``pyproject.toml``) the controller starts one warm-up and
+every worker waits for it. ``PALTORCH_NO_WARMUP=1`` turns this off.
 """
 
 from __future__ import annotations
 
+import fcntl
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -24,7 +29,9 @@ _TORCH_ONLY = ("tests/arena/", "tests/robots/", "tests/report/", "tests/metrics/
                "tests/compiled/")  # fmt: skip  (tests/compiled compiles its own small kernels)
 # Under those folders, but they run the env and fused kernels: they wait for the warm-up.
 _NEEDS_ENV_KERNELS = ("tests/compiled/test_loop.py", "tests/pal/test_learning.py")
-_WARMUP: dict[str, subprocess.Popen] = {}
+_LOCK_ENV = "PALTORCH_WARMUP_LOCK"  # the lock file's path, inherited by xdist workers
+_WAITED: list[bool] = []
+_CREATED: list[str] = []  # lock files this process made (removed at its end)
 
 
 def _torch_only(item) -> bool:
@@ -32,21 +39,51 @@ def _torch_only(item) -> bool:
     return path.startswith(_TORCH_ONLY) and not path.startswith(_NEEDS_ENV_KERNELS)
 
 
+def _start_warmup() -> None:
+    """Starts the warm-up in a subprocess that holds an exclusive lock on a fresh lock file until it exits."""
+    fd, path = tempfile.mkstemp(prefix="paltorch-warmup.", suffix=".lock")
+    fcntl.flock(fd, fcntl.LOCK_EX)
+    subprocess.Popen(
+        [sys.executable, "-m", "paltorch.compiled.warmup"], cwd=Path(__file__).resolve().parents[1],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, pass_fds=(fd,),
+    )  # fmt: skip
+    os.close(fd)  # the child's copy of the descriptor keeps the lock
+    os.environ[_LOCK_ENV] = path
+    _CREATED.append(path)
+
+
+def _xdist_controller(config) -> bool:
+    return not hasattr(config, "workerinput") and bool(getattr(config.option, "numprocesses", None))
+
+
+def _warmup_wanted(config) -> bool:
+    return os.environ.get("PALTORCH_NO_WARMUP") != "1" and not config.option.collectonly
+
+
+def pytest_configure(config) -> None:
+    if _xdist_controller(config) and _warmup_wanted(config):  # the controller collects nothing: start it now
+        _start_warmup()
+
+
+def pytest_unconfigure(config) -> None:
+    for path in _CREATED:
+        Path(path).unlink(missing_ok=True)
+
+
 def pytest_collection_modifyitems(session, config, items) -> None:
     items.sort(key=lambda item: not _torch_only(item))  # stable: the torch-only tests first, in order
     needed = any(not _torch_only(item) for item in items)
-    if needed and os.environ.get("PALTORCH_NO_WARMUP") != "1" and not config.option.collectonly:
-        root = Path(__file__).resolve().parents[1]
-        _WARMUP["proc"] = subprocess.Popen(
-            [sys.executable, "-m", "paltorch.compiled.warmup"], cwd=root,
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        )  # fmt: skip
+    in_xdist = hasattr(config, "workerinput") or _xdist_controller(config)
+    if needed and not in_xdist and _warmup_wanted(config):
+        _start_warmup()
 
 
 def pytest_runtest_setup(item) -> None:
-    proc = _WARMUP.pop("proc", None) if not _torch_only(item) else None
-    if proc is not None:
-        proc.wait()  # the kernels are in numba's cache now (a failed warm-up only costs the compile here)
+    path = os.environ.get(_LOCK_ENV)
+    if path and not _WAITED and not _torch_only(item):
+        _WAITED.append(True)
+        with open(path) as f:  # blocks until the warm-up has exited (a failed one only costs the compile here)
+            fcntl.flock(f, fcntl.LOCK_SH)
 
 TRACE_DIR = Path(__file__).parent / "data" / "robocode"
 
