@@ -9,15 +9,18 @@ Real Robocode runs headless (Java 17 with the ``--add-opens`` flags of spec 18) 
 robot database), timed by ``scripts/robocode/BenchRounds.java`` through the public control API:
 **overall** (BattleStarted to BattleCompleted, so with the time between rounds), **inside rounds**
 (the sum of RoundStarted to RoundEnded) and the process (JVM start included). Its turns are the sum
-of ``RoundEndedEvent.getTurns()``. It is skipped, with a message, where Java, javac or the Robocode jar is
-missing (``apt-get install robocode``).
+of ``RoundEndedEvent.getTurns()``. ``--cpu-constant-ms`` sets the robots' per-turn CPU allowance
+(``robocode.cpu.constant``; ``auto``, the default: Robocode measures its own at start, as a fresh
+install does; the validation runs of ``run_myfirstteam.sh`` use 50). It is skipped, with a message,
+where Java, javac or the Robocode jar is missing (``apt-get install robocode``).
 
 paltorch plays the same battle, the MyFirstTeam port against itself with Robocode 1.9.3.9's naming rule
 (``paltorch.robots.match.Match``), B battles at a time, on every ``--backend``: after a warm-up of
 ``--warmup`` turns it steps whole turns, rounds restarting as they end, until ``--seconds`` have passed.
 A battle-turn is one turn of one battle; rounds/s counts the rounds completed in that time ("-" when
 none was). The ratios divide paltorch's battle-turns/s by real Robocode's turns/s, overall and inside
-rounds. On numba each turn is one kernel call from Python, so B = 1 measures that call.
+rounds. On numba each turn is one kernel call from Python, so B = 1 measures that call (with no PAL
+robot in the battle, no actions are drawn).
 
 Rows (``--json``): ``engine`` (``robocode 1.9.3.9`` or ``paltorch``), ``backend``, ``B``, ``threads``,
 ``seconds``, ``battle_turns``, ``rounds``, ``rounds_per_s``, ``battle_turns_per_s`` and, for paltorch
@@ -44,7 +47,6 @@ from paltorch.arena.config import BACKENDS  # noqa: E402
 
 ROBOCODE_JAR = "/usr/share/java/robocode.jar"
 ROBOCODE_DATA = "/usr/share/games/robocode"  # the Debian package's battles/, config/, robots/
-CPU_CONSTANT_NS = 50_000_000  # per-turn robot CPU allowance, as in run_myfirstteam.sh (no skipped turns)
 JAVA_OPTS = [
     "-Xmx512M", "-Djava.awt.headless=true",
     "--add-opens", "java.base/sun.net.www.protocol.jar=ALL-UNNAMED",
@@ -71,8 +73,9 @@ class Skip(Exception):
     """Real Robocode cannot run here; the message says what is missing."""
 
 
-def robocode_workdir(workdir: Path) -> Path:
-    """The Robocode working dir (created once from the package's data), with a 50 ms per-turn CPU allowance."""
+def robocode_workdir(workdir: Path, cpu_constant_ms: float | None) -> Path:
+    """The Robocode working dir (created once from the package's data). ``cpu_constant_ms``: the robots'
+    per-turn CPU allowance (``robocode.cpu.constant``); None lets Robocode measure its own at start."""
     if not (workdir / "robots" / "sampleteam").is_dir():
         if not Path(ROBOCODE_DATA, "robots", "sampleteam").is_dir():
             raise Skip(f"no Robocode sample robots in {ROBOCODE_DATA} (apt-get install robocode)")
@@ -87,18 +90,20 @@ def robocode_workdir(workdir: Path) -> Path:
         for ln in (props.read_text().splitlines() if props.exists() else [])
         if not ln.startswith("robocode.cpu.constant=")
     ]
-    props.write_text("\n".join([*lines, f"robocode.cpu.constant={CPU_CONSTANT_NS}"]) + "\n")
+    if cpu_constant_ms is not None:
+        lines.append(f"robocode.cpu.constant={round(cpu_constant_ms * 1e6)}")
+    props.write_text("\n".join(lines) + "\n")
     return workdir
 
 
-def bench_real_robocode(rounds: int, seed: int, jar: str, workdir: Path) -> dict:
+def bench_real_robocode(rounds: int, seed: int, jar: str, workdir: Path, cpu_constant_ms: float | None) -> dict:
     """One headless battle of ``rounds`` rounds in real Robocode, timed by BenchRounds.java."""
     for tool in ("java", "javac"):
         if shutil.which(tool) is None:
             raise Skip(f"'{tool}' not found (a JDK 17 is needed: apt-get install robocode default-jdk)")
     if not Path(jar).is_file():
         raise Skip(f"Robocode jar {jar} not found (apt-get install robocode)")
-    wd = robocode_workdir(workdir)
+    wd = robocode_workdir(workdir, cpu_constant_ms)
     with tempfile.TemporaryDirectory(prefix="bench_robocode.") as tmp:
         subprocess.run(["javac", "-nowarn", "-cp", jar, "-d", tmp, str(LISTENER)], check=True)
 
@@ -123,7 +128,7 @@ def bench_real_robocode(rounds: int, seed: int, jar: str, workdir: Path) -> dict
         "battle_turns": r["turns"], "rounds": r["rounds"], "rounds_per_s": r["rounds"] / r["battle_s"],
         "battle_turns_per_s": r["turns"] / r["battle_s"], "in_rounds_s": r["in_rounds_s"],
         "turns_per_s_in_rounds": r["turns"] / r["in_rounds_s"], "process_s": process_s, "engine_s": r["engine_s"],
-        "round_stamps_s": r["round_stamps_s"],
+        "round_stamps_s": r["round_stamps_s"], "cpu_constant_ms": cpu_constant_ms,
     }  # fmt: skip
 
 
@@ -203,8 +208,20 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument(
         "--workdir", default=str(Path.home() / ".local/share/robocode/1.9.3.9"), help="Robocode's working dir"
     )
+    p.add_argument(
+        "--cpu-constant-ms", default="auto",
+        help="robots' per-turn CPU allowance in ms (robocode.cpu.constant); auto: Robocode measures its own",
+    )  # fmt: skip
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     args = p.parse_args(argv)
+    cpu_constant_ms = None
+    if args.cpu_constant_ms != "auto":
+        try:
+            cpu_constant_ms = float(args.cpu_constant_ms)
+        except ValueError:
+            cpu_constant_ms = -1.0
+        if not cpu_constant_ms > 0:
+            p.error(f"--cpu-constant-ms must be 'auto' or a number > 0, got {args.cpu_constant_ms!r}")
     if args.rounds < 1:
         p.error(f"--rounds must be >= 1, got {args.rounds}")
     if args.seconds <= 0 or args.warmup < 0:
@@ -217,7 +234,9 @@ def main(argv: list[str] | None = None) -> int:
 
     rows, skipped = [], None
     try:
-        rows.append(bench_real_robocode(args.rounds, args.seed, args.jar, Path(args.workdir).resolve()))
+        rows.append(
+            bench_real_robocode(args.rounds, args.seed, args.jar, Path(args.workdir).resolve(), cpu_constant_ms)
+        )
     except Skip as why:
         skipped = f"real Robocode skipped: {why}"
         print(skipped, file=sys.stderr)

@@ -41,6 +41,7 @@ def test_paltorch_rows_and_the_skip_message_without_robocode(tmp_path):
         (("--backend", "warp"), "--backend: unknown backend 'warp' (allowed: numba, torch, pymunk)"),
         (("--sizes", "0"), "--sizes takes a comma list of integers >= 1, got '0'"),
         (("--rounds", "0"), "--rounds must be >= 1, got 0"),
+        (("--cpu-constant-ms", "x"), "--cpu-constant-ms must be 'auto' or a number > 0, got 'x'"),
     ],
 )
 def test_bad_input_is_one_line(args, message):

@@ -95,6 +95,7 @@ class Match:
         self.sample = SampleTeamPrograms(b, self.num_robots, self.dtype, dev, lineup.believed_mate)
         self.sample.start_round(torch.ones(b, dtype=torch.bool, device=dev), self.state)
         self._choose = {role: self.state.alive & ~lineup.scripted for role in ROLES}
+        self._has_pal = bool((~lineup.scripted).any())  # any PAL robot to draw actions for
         self.compiled = None
         if backend == "numba":  # the compiled engine runs both teams' programs and the arena in one kernel
             from paltorch.compiled.engine import CompiledBattles
@@ -107,12 +108,14 @@ class Match:
     def step(self):
         """One turn of every battle; the PAL robots choose uniformly random actions. Returns the turn's events."""
         s = self.state
-        actions = random_actions(s.seed, s.battle_id, s.total_turns, self.num_robots, self.dtype)
         if self.compiled is not None:
-            for i, role in enumerate(ROLES):
-                self.compiled.env.actions[i] = actions[role].numpy()
+            if self._has_pal:  # (the draws are stateless: skipping them changes no number)
+                actions = random_actions(s.seed, s.battle_id, s.total_turns, self.num_robots, self.dtype)
+                for i, role in enumerate(ROLES):
+                    self.compiled.env.actions[i] = actions[role].numpy()
             self.compiled.step()
             return self.compiled.events
+        actions = random_actions(s.seed, s.battle_id, s.total_turns, self.num_robots, self.dtype)
         lineup = self.lineup
         commands = lineup.merge(self.sample.commands(s), self.pal.commands(s, actions, self._choose))
         self.state, events = step(s, commands, validate=False, geometry=self._geometry)
