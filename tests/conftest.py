@@ -2,12 +2,13 @@
 
 The first use of the compiled engine compiles its kernels (minutes on a 2-core machine, then
 cached). When the selected tests include some that run the engine, the session starts
-``python -m paltorch.compiled.warmup`` in a subprocess at once, runs the tests that need no
-compiled env kernel first (on the other core), and makes the first test that does need it wait for
-the warm-up, so that nothing is compiled twice. The warm-up holds an exclusive ``flock`` on a lock
-file while it runs, and a test that needs the kernels takes a shared lock on it first: so with
-pytest-xdist (``-n 2``, the default in ``pyproject.toml``) the controller starts one warm-up and
-every worker waits for it. ``PALTORCH_NO_WARMUP=1`` turns this off.
+``python -m paltorch.compiled.warmup`` at once, its two parts (``--part fused`` and ``--part
+engine``) in two subprocesses, runs the tests that need no compiled env kernel first (beside it),
+and makes the first test that does need it wait for the warm-up, so that nothing is compiled twice.
+The warm-up processes hold an exclusive ``flock`` on a lock file while they run, and a test that
+needs the kernels takes a shared lock on it first: so with pytest-xdist (``-n 2``, the default in
+``pyproject.toml``) the controller starts one warm-up and every worker waits for it.
+``PALTORCH_NO_WARMUP=1`` turns this off.
 """
 
 from __future__ import annotations
@@ -40,14 +41,16 @@ def _torch_only(item) -> bool:
 
 
 def _start_warmup() -> None:
-    """Starts the warm-up in a subprocess that holds an exclusive lock on a fresh lock file until it exits."""
+    """Starts the warm-up's two parts in two subprocesses (two cores) that hold an exclusive lock on a
+    fresh lock file until both have exited."""
     fd, path = tempfile.mkstemp(prefix="paltorch-warmup.", suffix=".lock")
     fcntl.flock(fd, fcntl.LOCK_EX)
-    subprocess.Popen(
-        [sys.executable, "-m", "paltorch.compiled.warmup"], cwd=Path(__file__).resolve().parents[1],
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, pass_fds=(fd,),
-    )  # fmt: skip
-    os.close(fd)  # the child's copy of the descriptor keeps the lock
+    for part in ("fused", "engine"):  # paltorch.compiled.warmup.PARTS (not imported here: no numba yet)
+        subprocess.Popen(
+            [sys.executable, "-m", "paltorch.compiled.warmup", "--part", part], cwd=Path(__file__).resolve().parents[1],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, pass_fds=(fd,),
+        )  # fmt: skip
+    os.close(fd)  # the children's copies of the descriptor keep the lock
     os.environ[_LOCK_ENV] = path
     _CREATED.append(path)
 

@@ -1,6 +1,7 @@
 """Compiles (or loads from numba's cache) every kernel of the compiled engine once.
 
-    python -m paltorch.compiled.warmup
+    python -m paltorch.compiled.warmup                 # every kernel, one process
+    python -m paltorch.compiled.warmup --part fused    # one part (fused, engine): run both at once on 2 cores
 
 The first use of the compiled engine on a machine compiles its kernels, which takes minutes on
 a 2-core CPU; ``cache=True`` then keeps the machine code next to the sources (``__pycache__``, or
@@ -17,39 +18,65 @@ import time
 import numpy as np
 import torch
 
+PARTS = ("fused", "engine")  # run in two processes at once, they compile on two cores (the test session does)
 
-def warm() -> float:
-    """Runs every compiled kernel once; returns the seconds it took."""
+
+def warm(parts: tuple[str, ...] = PARTS) -> float:
+    """Runs every compiled kernel of ``parts`` once; returns the seconds it took.
+
+    ``fused``: a reset env and the fused training loop; ``engine``: the arena kernels, then the env's
+    step and partial reset (its reset kernel is usually in the cache by then, from ``fused``)."""
     t0 = time.perf_counter()
+    for part in parts:
+        if part not in PARTS:
+            raise ValueError(f"part must be one of {list(PARTS)}, got {part!r}")
+    if "fused" in parts:
+        _warm_fused()
+    if "engine" in parts:
+        _warm_engine()
+    return time.perf_counter() - t0
+
+
+def _warm_fused() -> None:
+    from paltorch.learning import build
+    from paltorch.loops.fused_loop import FusedLoop
+    from paltorch.metrics.rounds import RoundRecorder
+
+    env, policy, learner = build(2, ["static", "learning"], backend="numba", max_round_turns=3)
+    env.reset()
+    FusedLoop(env, policy, learner, RoundRecorder(2, 2, 2, 5, torch.float64, "cpu")).play(4)
+
+
+def _warm_engine() -> None:
     from paltorch.arena import Arena, ArenaConfig, Commands
     from paltorch.compiled import layout
     from paltorch.compiled.arena import make_scratch, start_round_state, start_rounds, step_battles, step_state
     from paltorch.envs import BattleEnv
-    from paltorch.learning import build
-    from paltorch.loops.fused_loop import FusedLoop
-    from paltorch.metrics.rounds import RoundRecorder
     from paltorch.robots.programs import ROLES
 
-    env = BattleEnv(num_battles=2, opponent=["static", "learning"], backend="numba", max_round_turns=3)
-    td = env.reset()
-    for _ in range(4):  # the third turn truncates the round: a partial reset follows
-        for role in ROLES:
-            td[role, "action"] = torch.zeros_like(td[role, "mask"], dtype=torch.int64)
-        _, td = env.step_and_maybe_reset(td)
-    env, policy, learner = build(2, ["static", "learning"], backend="numba", max_round_turns=3)
-    env.reset()
-    FusedLoop(env, policy, learner, RoundRecorder(2, 2, 2, 5, torch.float64, "cpu")).play(4)
     state = Arena(ArenaConfig(num_battles=2)).reset()
     st, b, n, k = layout.arena_arrays(state), 2, state.num_robots, state.bullet_active.shape[1]
     step_battles(st, layout.command_arrays(Commands.idle(b, n)), layout.empty_events(b, n, k), make_scratch(b, n, k))
     start_rounds(st, np.ones(b, np.bool_), np.full((b, n, 3), np.nan), False)
     state, _ = step_state(state, Commands.idle(b, n))
     start_round_state(state, torch.tensor([True, False]))
-    return time.perf_counter() - t0
+    env = BattleEnv(num_battles=2, opponent=["static", "learning"], backend="numba", max_round_turns=3)
+    td = env.reset()
+    for _ in range(4):  # the third turn truncates the round: a partial reset follows
+        for role in ROLES:
+            td[role, "action"] = torch.zeros_like(td[role, "mask"], dtype=torch.int64)
+        _, td = env.step_and_maybe_reset(td)
 
 
-def main() -> int:
-    print(f"compiled engine ready in {warm():.1f} s")
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    parts = tuple(args[args.index("--part") + 1].split(",")) if "--part" in args[:-1] else PARTS
+    try:
+        seconds = warm(parts)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"compiled engine ready in {seconds:.1f} s ({', '.join(parts)})")
     return 0
 
 
