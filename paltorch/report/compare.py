@@ -13,6 +13,7 @@ sweeps' curves in one panel (first solid, second dashed).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import warnings
 from pathlib import Path
@@ -29,16 +30,26 @@ from paltorch.report.paper import ALPHA, FIGURES, PERSONALITIES, STUDY_OPPONENT,
 from paltorch.report.stats import welch
 
 
-def compare_sweeps(first_dir: str | Path, second_dir: str | Path, labels: tuple[str, str], out_dir: str | Path) -> Path:
+def compare_sweeps(
+    first_dir: str | Path,
+    second_dir: str | Path,
+    labels: tuple[str, str],
+    out_dir: str | Path,
+    rounds: int | None = None,
+) -> Path:
     """Writes ``comparison.md``, ``comparison.json`` and ``compare_figN.png`` into ``out_dir``; returns
-    comparison.md's path.
+    comparison.md's path. ``rounds``: compare only every case's first ``rounds`` rounds (a short
+    variation against the same rounds of a long run; a battle's first rounds do not depend on how many
+    follow).
 
     Raises:
         ReportError: a folder holds no complete case, the labels are not two distinct non-empty names,
-            or the sweeps have no case in common.
+            ``rounds`` is not in [1, a case's rounds], or the sweeps have no case in common.
     """
     labels = check_labels(labels)
     sweeps = [load_sweep(Path(d)) for d in (first_dir, second_dir)]
+    if rounds is not None:
+        sweeps = [([first_rounds(c, rounds) for c in cases], skipped) for cases, skipped in sweeps]
     by_name = [cases_by_name(cases) for cases, _ in sweeps]
     common = sorted((name for name in by_name[0] if name in by_name[1]), key=lambda n: _table_order(by_name[0][n]))
     if not common:
@@ -55,6 +66,7 @@ def compare_sweeps(first_dir: str | Path, second_dir: str | Path, labels: tuple[
     out.mkdir(parents=True, exist_ok=True)
     result = {
         "labels": list(labels),
+        "rounds": rounds,
         "sweeps": [doc["sweep"] for doc in docs],
         "alpha": ALPHA,
         "cases": [case_pair(by_name[0][name], by_name[1][name]) for name in common],
@@ -75,6 +87,21 @@ def check_labels(labels) -> tuple[str, str]:
     if len(labels) != 2 or not all(labels) or labels[0] == labels[1]:
         raise ReportError(f"labels must be two distinct non-empty names, got {list(labels)}")
     return labels
+
+
+def first_rounds(case: Case, rounds: int) -> Case:
+    """The case cut to its first ``rounds`` rounds (``[P, rounds]`` arrays; case.json's ``rounds`` too)."""
+    if isinstance(rounds, bool) or not isinstance(rounds, int) or not 1 <= rounds <= case.rounds:
+        raise ReportError(
+            f"rounds must be an integer in [1, {case.rounds}] for case folder '{case.path}', got {rounds!r}"
+        )
+    return dataclasses.replace(
+        case,
+        meta=case.meta | {"rounds": rounds},
+        team_ed=case.team_ed[:, :rounds],
+        decided_turn=case.decided_turn[:, :rounds],
+        winner=case.winner[:, :rounds],
+    )
 
 
 def cases_by_name(cases: list[Case]) -> dict[str, Case]:
@@ -182,6 +209,7 @@ def render(result: dict) -> str:
         f"- {a}: `{result['sweeps'][0]['path']}`",
         f"- {b}: `{result['sweeps'][1]['path']}`",
         "",
+        *([f"Only the first {result['rounds']} rounds of every case are compared.", ""] if result["rounds"] else []),
         "Last-epoch team-0 ED (energy/turn), mean ± SE over replications; difference = "
         f"{b} - {a}; Welch's two-sided test on the per-replication values (alpha = {result['alpha']}).",
         "",

@@ -91,6 +91,25 @@ def test_no_whole_epoch_gives_no_test(tmp_path):
     assert row["difference"] is None and row["welch"] is None and row["first"]["team_ed_last"] is None
 
 
+def test_first_rounds_of_a_long_run_against_a_short_one(tmp_path):
+    """A 55-round sweep against the first 55 rounds of a 110-round one: each case's last epoch is
+    the long run's first (write_case's truth), and the difference is the designed one."""
+    long = write_paper_sweep(tmp_path / "long", cases=[1, 2, 3, 4])
+    short = write_paper_sweep(tmp_path / "short", cases=[1, 2, 3, 4], design=FLAT, rounds=55)
+    md = compare_sweeps(long, short, ("long", "short"), tmp_path / "out", rounds=55).read_text()
+    doc = json.loads((tmp_path / "out" / "comparison.json").read_text())
+    assert doc["rounds"] == 55 and "Only the first 55 rounds of every case are compared." in md
+    for row in doc["cases"]:
+        personality = row["name"].split("C_")[1].split("-")[0]
+        first, _ = DESIGN[("I", "commander")][personality]
+        truth = epoch_truth(first, 0.0, 4, 2, shift=row["table6_case"])[:, 0]  # [P] the long run's epoch 1
+        assert row["first"]["team_ed_last"] == pytest.approx(truth.mean(), abs=1e-12)
+        assert row["first"]["rounds"] == row["second"]["rounds"] == 55 and row["first"]["epochs"] == 1
+    for bad, most in ((0, 110), (56, 55), (1.5, 110), (True, 110)):  # the first sweep is checked first
+        with pytest.raises(ReportError, match=rf"rounds must be an integer in \[1, {most}\] for case folder"):
+            compare_sweeps(long, short, ("long", "short"), tmp_path / "out", rounds=bad)
+
+
 def test_bad_input(tmp_path):
     a = write_paper_sweep(tmp_path / "a", cases=[1])
     b = write_paper_sweep(tmp_path / "b", cases=[2])
@@ -128,6 +147,7 @@ def test_cli(tmp_path):
         ((str(a), str(tmp_path / "nope")), "not an existing folder"),
         ((str(a), str(b), "--labels", "one"), "two distinct non-empty names"),
         ((str(a), str(b), "--labels", "x,x"), "two distinct non-empty names"),
+        ((str(a), str(b), "--rounds", "0"), "rounds must be an integer in [1, 110]"),
     ):
         bad = run_cli(*args)
         assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and message in bad.stderr, bad.stderr
