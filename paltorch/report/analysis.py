@@ -9,13 +9,14 @@ from pathlib import Path
 
 import numpy as np
 
-from paltorch.report.curves import case_epochs, case_summary, learning_curve, mean_se
+from paltorch.report.curves import action_shares, case_epochs, case_summary, learning_curve, mean_se
 from paltorch.report.errors import ReportWarning
 from paltorch.report.load import Case
 from paltorch.report.paper import (
     ALPHA,
     FIGURES,
     PERSONALITIES,
+    ROLES,
     STUDY_NOTES,
     STUDY_OPPONENT,
     FigureSpec,
@@ -87,6 +88,7 @@ def case_row(sweep_dir: Path, case: Case) -> dict:
         "rounds": case.rounds,
         "epoch_rounds": case.epoch_rounds,
         **case_summary(case),
+        "actions_last": {role: action_shares(case, role) for role in ROLES},
         "curve": {key: value.tolist() for key, value in curve.items()},
     }
 

@@ -101,6 +101,7 @@ def first_rounds(case: Case, rounds: int) -> Case:
         team_ed=case.team_ed[:, :rounds],
         decided_turn=case.decided_turn[:, :rounds],
         winner=case.winner[:, :rounds],
+        actions={role: counts[:, :rounds] for role, counts in case.actions.items()},
     )
 
 

@@ -57,3 +57,14 @@ def case_summary(case: Case) -> dict:
     e, k = row["epochs"], case.epoch_rounds
     row["win_rate_last"] = float((case.winner[:, (e - 1) * k : e * k] == 1).mean())
     return row
+
+
+def action_shares(case: Case, role: str) -> list[float] | None:
+    """``[A]`` share of each of ``role``'s actions among team 0's choices in the last whole epoch, pooled
+    over replications and robots; None without the role's counts, a whole epoch or any choice."""
+    counts = case.actions.get(role)
+    e, k = case.rounds // case.epoch_rounds, case.epoch_rounds
+    if counts is None or e == 0:
+        return None
+    total = counts[:, (e - 1) * k : e * k, 0].sum((0, 1)).astype(np.float64)  # [A]
+    return (total / total.sum()).tolist() if total.sum() > 0 else None

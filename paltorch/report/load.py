@@ -12,17 +12,18 @@ from __future__ import annotations
 
 import json
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from paltorch.report.errors import ReportError, ReportWarning
-from paltorch.report.paper import ROLES, STUDY_OPPONENT, table6_case
+from paltorch.report.paper import ACTIONS, ROLES, STUDY_OPPONENT, table6_case
 
 # metrics.npz arrays the report reads, with their trailing shape
 REQUIRED_ARRAYS = {"replication": (), "round": (), "team_ed": (2,), "decided_turn": (), "winner": ()}
 REQUIRED_KEYS = ("name", "opponent", *ROLES, "replications", "rounds", "epoch_rounds")
+ACTION_ARRAYS = {role: f"actions_{role}" for role in ROLES}  # optional: [P*Q, 2, A] counts of chosen actions
 
 
 @dataclass
@@ -34,6 +35,7 @@ class Case:
     team_ed: np.ndarray  # [P, Q, 2] float64
     decided_turn: np.ndarray  # [P, Q] int64
     winner: np.ndarray  # [P, Q] int64
+    actions: dict[str, np.ndarray] = field(default_factory=dict)  # role -> [P, Q, 2, A] int64, where present
 
     @property
     def name(self) -> str:
@@ -97,7 +99,7 @@ def load_case(folder: Path) -> Case:
     p, q = meta["replications"], meta["rounds"]
     try:
         with np.load(folder / "metrics.npz") as npz:
-            arrays = {key: npz[key] for key in REQUIRED_ARRAYS if key in npz}
+            arrays = {key: npz[key] for key in (*REQUIRED_ARRAYS, *ACTION_ARRAYS.values()) if key in npz}
     except Exception as exc:  # a truncated or foreign file: np.load raises several types
         raise ReportError(f"cannot read '{folder / 'metrics.npz'}': {exc}") from None
     for key, tail in REQUIRED_ARRAYS.items():
@@ -113,12 +115,21 @@ def load_case(folder: Path) -> Case:
     rep, rnd = np.divmod(np.arange(p * q), q)
     if not (np.array_equal(arrays["replication"], rep) and np.array_equal(arrays["round"], rnd)):
         raise ReportError(f"'{folder / 'metrics.npz'}': rows are not replication-major (row = rep * rounds + round)")
+    actions = {}
+    for role, key in ACTION_ARRAYS.items():
+        if key not in arrays:
+            continue
+        shape = (p * q, 2, len(ACTIONS[role]))
+        if arrays[key].shape != shape:
+            raise ReportError(f"'{folder / 'metrics.npz'}': {key} has shape {arrays[key].shape}, expected {shape}")
+        actions[role] = arrays[key].astype(np.int64).reshape(p, q, *shape[1:])
     return Case(
         path=folder,
         meta=meta,
         team_ed=arrays["team_ed"].astype(np.float64).reshape(p, q, 2),
         decided_turn=arrays["decided_turn"].astype(np.int64).reshape(p, q),
         winner=arrays["winner"].astype(np.int64).reshape(p, q),
+        actions=actions,
     )
 
 

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from paltorch.report.findings import DECISION_RULES
 from paltorch.report.fmt import p_value, pct, plural, pm, signed, stat
-from paltorch.report.paper import FIGURES, PERSONALITIES, STUDY_OPPONENT
+from paltorch.report.paper import ACTIONS, FIGURES, PERSONALITIES, STUDY_OPPONENT, reward_factors
 
 
 def render(doc: dict) -> str:
     """The whole report as Markdown."""
-    parts = [_header(doc), _case_table(doc), _figures(doc), _groups(doc), _trends(doc), _findings(doc)]
+    parts = [_header(doc), _case_table(doc), _figures(doc), _groups(doc), _actions(doc), _trends(doc), _findings(doc)]
     return "\n\n".join(parts) + "\n"
 
 
@@ -52,7 +52,12 @@ def _case_table(doc: dict) -> str:
 
 
 def _figures(doc: dict) -> str:
-    lines = ["## Figures 4-9", "", "Every case's epoch curve (mean and s.e. over replications): `epoch_curves.csv`.", ""]
+    lines = [
+        "## Figures 4-9",
+        "",
+        "Every case's epoch curve (mean and s.e. over replications): `epoch_curves.csv`.",
+        "",
+    ]
     for spec in FIGURES:
         g, title = doc["groups"][spec.key], f"Figure {spec.number}: Study {spec.study}, {spec.role}"
         missing = ", ".join(
@@ -109,6 +114,37 @@ def _welch_line(pair: dict, reason: str | None) -> str:
         f"{p_value(t['p_greater'])} (one-sided, {pair['a']} > {pair['b']}); mean difference "
         f"{signed(t['mean_difference'])}, Cohen's d = {t['cohen_d']:.2f}"
     )
+
+
+def _actions(doc: dict) -> str:
+    """Per figure: the share of each action of the varied role in the last epoch, with its Eq. 3 factor."""
+    lines = [
+        "## Actions of the varied role in the last epoch",
+        "",
+        "Share of each action among team 0's choices in the last whole epoch (all replications and robots), "
+        "with the personality's Eq. 3 factor 1 + A . tally of that action (x1: no preference). A factor > 1 "
+        "scales the action's rewards up, its losses too (learner.reward_adjustment=scale, the paper's Eq. 3).",
+    ]
+    rows = {r["path"]: r for r in doc["cases"]}
+    for spec in FIGURES:
+        g = doc["groups"][spec.key]
+        shown = [(p, g["members"][p]) for p in PERSONALITIES if p in g["members"]]
+        shown = [(p, m, rows[m["path"]]["actions_last"][spec.role]) for p, m in shown]
+        if not any(shares for _, _, shares in shown):
+            continue
+        lines += ["", f"### Figure {spec.number}: Study {spec.study} ({STUDY_OPPONENT[spec.study]}), {spec.role}", ""]
+        lines += [
+            "| Personality | " + " | ".join(ACTIONS[spec.role]) + " |",
+            "|---|" + "---:|" * len(ACTIONS[spec.role]),
+        ]
+        for p, _, shares in shown:
+            cells = (
+                [f"{x:.3f} (x{f})" for x, f in zip(shares, reward_factors(spec.role, p), strict=True)]
+                if shares
+                else ["-"] * len(ACTIONS[spec.role])
+            )
+            lines.append(f"| {p} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def _trends(doc: dict) -> str:

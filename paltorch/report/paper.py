@@ -69,6 +69,28 @@ STUDY_NOTES = {
     ),
 }
 
+# pal2014.yaml Tables 3-5: each role's actions (short names, in action order) and their tallies
+# [S, N, T, F]; and each personality's A (A_S, A_N, A_T, A_F). Equal to paltorch.pal.personality's
+# ACTION_NAMES, TALLIES and PERSONALITIES (tested), copied so that the report imports no torch.
+ACTIONS = {
+    "commander": ("attacker_of_teammate", "closest_enemy", "last_shooter", "teammates_target"),
+    "driver": ("do_not_move", "advance", "retreat", "spread_out", "random"),
+    "gunner": ("do_not_fire", "fire_at_target", "fire_at_group", "lead_target"),
+}
+TALLIES = {
+    "commander": ((0, 1, 0, 1), (1, 0, 1, 0), (1, 0, 1, 0), (0, 1, 0, 1)),
+    "driver": ((1, 0, 0, 1), (1, 1, 2, 0), (1, 1, 2, 0), (0, 2, 1, 1), (1, 0, 0, 1)),
+    "gunner": ((1, 0, 0, 1), (1, 0, 0, 1), (0, 1, 1, 0), (0, 1, 1, 0)),
+}
+PREFERENCES = {"TS": (1, 0, 1, 0), "TN": (0, 1, 1, 0), "FS": (1, 0, 0, 1), "FN": (0, 1, 0, 1)}
+
+
+def reward_factors(role: str, personality: str) -> tuple[int, ...]:
+    """Eq. 3's factor ``1 + A . tally[a]`` of each action of ``role`` for ``personality`` (1 for none)."""
+    a = PREFERENCES.get(personality, (0, 0, 0, 0))
+    return tuple(1 + sum(x * y for x, y in zip(a, t, strict=True)) for t in TALLIES[role])
+
+
 # pal2014.yaml cases (Table 6): case number -> (opponent, role, personality)
 TABLE6 = {
     1 + 12 * s + 4 * r + p: (opponent, role, personality)

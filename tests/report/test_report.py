@@ -175,6 +175,45 @@ def test_incomplete_and_duplicate_cases_warn(tmp_path):
     assert json.loads((root / "report.json").read_text())["sweep"]["n_cases"] == 5
 
 
+def test_action_shares_of_the_last_epoch(full):
+    """report.json's last-epoch action shares equal the npz counts, and report.md shows each with its
+    Eq. 3 factor (the report's copy of Tables 3-5 is the learner's)."""
+    root, md, doc = full
+    for row in doc["cases"]:
+        npz = np.load(root / row["path"] / "metrics.npz")
+        for role in ("commander", "driver", "gunner"):
+            counts = npz[f"actions_{role}"].reshape(4, 110, 2, -1)[:, 55:110, 0].sum((0, 1))  # [A]
+            assert row["actions_last"][role] == pytest.approx((counts / counts.sum()).tolist(), abs=1e-15)
+    fig9 = md.split("### Figure 9: Study II (learning), commander")[2].split("###")[0]  # the actions section's
+    assert "| Personality | attacker_of_teammate | closest_enemy | last_shooter | teammates_target |" in fig9
+    ts = next(r for r in doc["cases"] if r["table6_case"] == 13)["actions_last"]["commander"]
+    assert f"| TS | {ts[0]:.3f} (x1) | {ts[1]:.3f} (x3) | {ts[2]:.3f} (x3) | {ts[3]:.3f} (x1) |" in fig9
+
+
+def test_report_tables_are_the_learners():
+    import torch
+
+    from paltorch.pal import personality
+    from paltorch.report.paper import ACTIONS, PREFERENCES, TALLIES, reward_factors
+
+    assert ACTIONS == personality.ACTION_NAMES and TALLIES == personality.TALLIES
+    assert PREFERENCES == {k: v for k, v in personality.PERSONALITIES.items() if k != "none"}
+    for role in ACTIONS:
+        for name in (*PREFERENCES, "none"):
+            learner = personality.reward_factors({r: [[name]] for r in ACTIONS}, torch.float64)[role][0, 0]
+            assert reward_factors(role, name) == tuple(int(x) for x in learner)
+
+
+def test_sweep_without_action_counts(tmp_path):
+    case = write_case(tmp_path / "s", "static", "commander", "TS", -0.3, -0.2)
+    arrays = {k: v for k, v in np.load(case / "metrics.npz").items() if not k.startswith("actions_")}
+    np.savez_compressed(case / "metrics.npz", **arrays)
+    md = make_report(tmp_path / "s").read_text()
+    doc = json.loads((tmp_path / "s" / "report.json").read_text())
+    assert doc["cases"][0]["actions_last"] == {"commander": None, "driver": None, "gunner": None}
+    assert "### Figure 6" in md and md.count("### Figure 6") == 1  # the tests' section only
+
+
 def test_bad_input_raises_report_error(tmp_path):
     with pytest.raises(ReportError, match="SWEEP_DIR '.*nope' is not an existing folder"):
         make_report(tmp_path / "nope")
@@ -185,6 +224,9 @@ def test_bad_input_raises_report_error(tmp_path):
     arrays = dict(np.load(case / "metrics.npz"))
     np.savez_compressed(case / "metrics.npz", **(arrays | {"team_ed": arrays["team_ed"][:-1]}))
     with pytest.raises(ReportError, match="team_ed has shape"):
+        make_report(tmp_path / "bad")
+    np.savez_compressed(case / "metrics.npz", **(arrays | {"actions_driver": arrays["actions_driver"][:, :, :4]}))
+    with pytest.raises(ReportError, match=r"actions_driver has shape \(440, 2, 4\), expected \(440, 2, 5\)"):
         make_report(tmp_path / "bad")
     team_ed = arrays["team_ed"].copy()
     team_ed[3, 0] = np.nan
