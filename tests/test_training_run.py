@@ -243,6 +243,17 @@ def test_batched_equals_separate(tmp_path):
         torch.set_num_threads(old)
 
 
+def test_a_shorter_battle_is_the_first_rounds_of_a_longer_one(tmp_path, reference):
+    """A battle's first rounds do not depend on how many follow (what ``compare_sweeps --rounds`` relies on):
+    a 4-round run equals the first 4 rounds of the reference's 6, in every per-round metric."""
+    run(config(tmp_path, opponent={"name": "learning"}, commander={"name": "FN"}, experiment={"rounds": 4}))
+    short, long = np.load(tmp_path / "metrics.npz"), np.load(reference / "metrics.npz")
+    for key in short.files:
+        if key != "round":
+            per_round = long[key].reshape(2, 6, *long[key].shape[1:])[:, :4]  # [P, Q, ...] rows of 2 x 6 rounds
+            assert np.array_equal(short[key].reshape(2, 4, *short[key].shape[1:]), per_round), key
+
+
 def test_bad_values_name_the_key(tmp_path):
     with pytest.raises(ConfigError, match=r"experiment.rounds must be an integer >= 1, got 0"):
         run(config(tmp_path, experiment={"rounds": 0}))
