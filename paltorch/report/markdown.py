@@ -116,6 +116,21 @@ def _welch_line(pair: dict, reason: str | None) -> str:
     )
 
 
+ADJUSTMENT_MEANING = {  # what a factor > 1 does to an action's rewards, per learner.reward_adjustment
+    "scale": "scales its gains and its losses up (learner.reward_adjustment=scale, the paper's Eq. 3)",
+    "gains": "scales its gains up and leaves its losses as they are (learner.reward_adjustment=gains)",
+    "bonus": "scales its gains up and its losses down (learner.reward_adjustment=bonus)",
+}
+
+
+def adjustment_sentence(doc: dict) -> str:
+    """What the sweep's Eq. 3 reading does with a factor > 1 (runs from before the key used scale)."""
+    used = sorted({learner.get("reward_adjustment", "scale") for learner in doc["sweep"]["learner"]} or {"scale"})
+    return "; or ".join(
+        ADJUSTMENT_MEANING.get(name, f"is applied as learner.reward_adjustment={name}") for name in used
+    )
+
+
 def _actions(doc: dict) -> str:
     """Per figure: the share of each action of the varied role in the last epoch, with its Eq. 3 factor."""
     lines = [
@@ -123,7 +138,8 @@ def _actions(doc: dict) -> str:
         "",
         "Share of each action among team 0's choices in the last whole epoch (all replications and robots), "
         "with the personality's Eq. 3 factor 1 + A . tally of that action (x1: no preference). A factor > 1 "
-        "scales the action's rewards up, its losses too (learner.reward_adjustment=scale, the paper's Eq. 3).",
+        + adjustment_sentence(doc)
+        + ".",
     ]
     rows = {r["path"]: r for r in doc["cases"]}
     for spec in FIGURES:

@@ -13,6 +13,7 @@ import pytest
 from matplotlib import image
 
 from paltorch.report import CURVE_COLUMNS, ReportError, ReportWarning, make_report
+from paltorch.report.markdown import adjustment_sentence
 from paltorch.report.paper import FIGURES, TABLE6
 from tests.report.sweep import DESIGN, write_case, write_paper_sweep
 
@@ -188,6 +189,11 @@ def test_action_shares_of_the_last_epoch(full):
     assert "| Personality | attacker_of_teammate | closest_enemy | last_shooter | teammates_target |" in fig9
     ts = next(r for r in doc["cases"] if r["table6_case"] == 13)["actions_last"]["commander"]
     assert f"| TS | {ts[0]:.3f} (x1) | {ts[1]:.3f} (x3) | {ts[2]:.3f} (x3) | {ts[3]:.3f} (x1) |" in fig9
+    assert "scales its gains and its losses up (learner.reward_adjustment=scale, the paper's Eq. 3)." in md
+    gains = {"sweep": {"learner": [{"alpha": 0.1, "reward_adjustment": "gains"}]}}
+    assert adjustment_sentence(gains) == (
+        "scales its gains up and leaves its losses as they are (learner.reward_adjustment=gains)"
+    )
 
 
 def test_report_tables_are_the_learners():
