@@ -12,6 +12,7 @@ torch-state wrappers on tiny inputs, so that a test session, a sweep or a benchm
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 
@@ -69,8 +70,9 @@ def _warm_engine() -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = sys.argv[1:] if argv is None else argv
-    parts = tuple(args[args.index("--part") + 1].split(",")) if "--part" in args[:-1] else PARTS
+    p = argparse.ArgumentParser(description="Compiles (or loads from numba's cache) the compiled engine's kernels.")
+    p.add_argument("--part", default=",".join(PARTS), help=f"comma list of {', '.join(PARTS)} (default: all)")
+    parts = tuple(p.parse_args(argv).part.split(","))
     try:
         seconds = warm(parts)
     except ValueError as exc:

@@ -125,7 +125,7 @@ ADJUSTMENT_MEANING = {  # what a factor > 1 does to an action's rewards, per lea
 
 def adjustment_sentence(doc: dict) -> str:
     """What the sweep's Eq. 3 reading does with a factor > 1 (runs from before the key used scale)."""
-    used = sorted({learner.get("reward_adjustment", "scale") for learner in doc["sweep"]["learner"]} or {"scale"})
+    used = sorted({learner.get("reward_adjustment", "scale") for learner in doc["sweep"]["learner"]})
     return "; or ".join(
         ADJUSTMENT_MEANING.get(name, f"is applied as learner.reward_adjustment={name}") for name in used
     )
@@ -144,16 +144,16 @@ def _actions(doc: dict) -> str:
     rows = {r["path"]: r for r in doc["cases"]}
     for spec in FIGURES:
         g = doc["groups"][spec.key]
-        shown = [(p, g["members"][p]) for p in PERSONALITIES if p in g["members"]]
-        shown = [(p, m, rows[m["path"]]["actions_last"][spec.role]) for p, m in shown]
-        if not any(shares for _, _, shares in shown):
+        members = g["members"]
+        shown = [(p, rows[members[p]["path"]]["actions_last"][spec.role]) for p in PERSONALITIES if p in members]
+        if not any(shares for _, shares in shown):
             continue
         lines += ["", f"### Figure {spec.number}: Study {spec.study} ({STUDY_OPPONENT[spec.study]}), {spec.role}", ""]
         lines += [
             "| Personality | " + " | ".join(ACTIONS[spec.role]) + " |",
             "|---|" + "---:|" * len(ACTIONS[spec.role]),
         ]
-        for p, _, shares in shown:
+        for p, shares in shown:
             cells = (
                 [f"{x:.3f} (x{f})" for x, f in zip(shares, reward_factors(spec.role, p), strict=True)]
                 if shares
