@@ -1,6 +1,10 @@
 """Angle normalisations of ``robocode.util.Utils`` (spec §2.3), scalar; twin of ``paltorch.arena.angles``.
 
-Java's ``%`` on doubles is C's ``fmod`` (exact), as ``np.fmod`` is.
+Java's ``%`` on doubles is C's ``fmod`` (exact), as ``np.fmod`` is. An angle already inside the
+open interval ``(-m, m)`` is its own remainder (C99 7.12.10.1: the result has the sign of x and a
+magnitude below |m|, and it is exact, so ``fmod(x, m) == x`` there, ``-0.0`` included), so
+``_remainder`` calls libm only outside it: most angles the engine normalises are sums of two
+normalised angles, and numba's ``np.fmod`` is a call into its helper (about 2% of the arena's time).
 """
 
 from __future__ import annotations
@@ -20,6 +24,14 @@ from paltorch.compiled.arena.jit import jit
 
 
 @jit
+def _remainder(angle: float, modulus: float) -> float:
+    """``angle % modulus`` (Java's double ``%``, C's ``fmod``) for a positive ``modulus``; NaN stays NaN."""
+    if -modulus < angle < modulus:
+        return angle
+    return np.fmod(angle, modulus)
+
+
+@jit
 def is_near(a: float, b: float) -> bool:
     """``Utils.isNear``: ``|a - b| < 1e-5``."""
     return abs(a - b) < NEAR_DELTA
@@ -28,14 +40,14 @@ def is_near(a: float, b: float) -> bool:
 @jit
 def normal_absolute_angle(angle: float) -> float:
     """``Utils.normalAbsoluteAngle``: ``a % 2pi``, plus ``2pi`` if negative (a tiny negative gives 2pi)."""
-    r = np.fmod(angle, TWO_PI)
+    r = _remainder(angle, TWO_PI)
     return r if r >= 0 else r + TWO_PI
 
 
 @jit
 def normal_relative_angle(angle: float) -> float:
     """``Utils.normalRelativeAngle``: the angle in ``[-pi, pi)``."""
-    r = np.fmod(angle, TWO_PI)
+    r = _remainder(angle, TWO_PI)
     if r >= 0:
         return r if r < PI else r - TWO_PI
     return r if r >= -PI else r + TWO_PI
@@ -44,7 +56,7 @@ def normal_relative_angle(angle: float) -> float:
 @jit
 def normal_relative_angle_degrees(angle: float) -> float:
     """``Utils.normalRelativeAngleDegrees``: the angle in ``[-180, 180)`` degrees."""
-    r = np.fmod(angle, 360.0)
+    r = _remainder(angle, 360.0)
     if r >= 0:
         return r if r < 180.0 else r - 360.0
     return r if r >= -180.0 else r + 360.0

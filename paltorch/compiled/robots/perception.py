@@ -89,40 +89,37 @@ def torch_order_sum(kind: int, b: int, i: int, x, y, team, known, px, py, cx: fl
     while whole groups of 4 vectors remain, the rest into accumulator 0, then accumulators 1-3 are
     added into 0; the scalar tail (values ``4 V .. n - 1``) is added first, then the 4 lanes in
     order, and the result onto the zeroed output. (Its multi-level cascade starts only at n >= 256,
-    above the 255 robots PAL programs allow.) One loop visits the values in that order, so that the
-    term is compiled once. ``cx, cy``: the centre of ``ENEMY_SQUARED_SPREAD``.
+    above the 255 robots PAL programs allow.) The loops visit the values in that order: the tail,
+    then lane by lane the lane's value of every vector (value ``j = 4 v + lane``). ``cx, cy``: the
+    centre of ``ENEMY_SQUARED_SPREAD``. (Counting lane and vector in nested loops instead of a
+    ``divmod`` of the step by ``V`` keeps a 64-bit integer division, tens of cycles, out of every term.)
     """
     n = x.shape[1]
     vectors = n // _SIMD_WIDTH
-    tail = n - vectors * _SIMD_WIDTH
     grouped = vectors // _ILP * _ILP  # vectors added round-robin into the 4 accumulators
     team_i, xi, yi = team[b, i], x[b, i], y[b, i]
     total = 0.0
+    for j in range(vectors * _SIMD_WIDTH, n):  # the scalar tail
+        total += _term(kind, i, j, team_i, team[b, j], known[b, i, j], px[b, i, j], py[b, i, j], xi, yi, cx, cy)
     a0 = 0.0
     a1 = 0.0
     a2 = 0.0
     a3 = 0.0
-    for step in range(n):
-        v = 0
-        if step < tail:
-            j = vectors * _SIMD_WIDTH + step
-        else:
-            lane, v = divmod(step - tail, vectors)
+    for lane in range(_SIMD_WIDTH):
+        for v in range(vectors):
             j = v * _SIMD_WIDTH + lane
-        value = _term(kind, i, j, team_i, team[b, j], known[b, i, j], px[b, i, j], py[b, i, j], xi, yi, cx, cy)
-        if step < tail:
-            total += value
-            continue
-        q = v % _ILP if v < grouped else 0
-        if q == 0:
-            a0 += value
-        elif q == 1:
-            a1 += value
-        elif q == 2:
-            a2 += value
-        else:
-            a3 += value
-        if v == vectors - 1:  # the lane is complete
+            value = _term(kind, i, j, team_i, team[b, j], known[b, i, j], px[b, i, j], py[b, i, j], xi, yi, cx, cy)
+            q = v % _ILP if v < grouped else 0
+            if q == 0:
+                a0 += value
+            elif q == 1:
+                a1 += value
+            elif q == 2:
+                a2 += value
+            else:
+                a3 += value
+        # the lane is complete (a lane of no vector, n < 4, adds nothing)
+        if vectors > 0:
             a0 += a1
             a0 += a2
             a0 += a3

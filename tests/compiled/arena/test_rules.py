@@ -10,12 +10,14 @@ import numpy as np
 import pytest
 import torch
 
+from paltorch.arena import angles as tang
 from paltorch.arena import geometry as tgeo
 from paltorch.arena.rules import bullets as tb
 from paltorch.arena.rules import collisions as tc
 from paltorch.arena.rules import energy as te
 from paltorch.arena.rules import movement as tm
 from paltorch.arena.rules import radar as tr
+from paltorch.compiled.arena import angles as cang
 from paltorch.compiled.arena import geometry as cgeo
 from paltorch.compiled.arena.rules import bullets as cb
 from paltorch.compiled.arena.rules import collisions as cc
@@ -38,6 +40,34 @@ def _same(a: float, b: float) -> bool:
 VELOCITIES = [-8.0, -7.5, -2.0, -1.0, -0.5, -0.0, 0.0, 0.25, 0.75, 1.0, 2.0, 2.5, 6.0, 8.0]
 DISTANCES = [-math.inf, -200.0, -3.5, -1.0, -0.0, 0.0, 0.3, 1.0, 3.5, 7.0, 20.0, 200.0, 1e6, math.inf, math.nan]
 MAX_VELOCITIES = [0.0, 2.5, 8.0]
+
+
+def _around(values) -> list[float]:
+    """Each value, its neighbours one ulp away and its negation."""
+    out = []
+    for v in values:
+        for w in (v, -v):
+            out += [w, math.nextafter(w, -math.inf), math.nextafter(w, math.inf)]
+    return out
+
+
+ANGLE_EDGES = _around([0.0, 1e-300, 1e-17, 1.0, math.pi / 2, math.pi, 3.0, 2 * math.pi, 7.0, 4 * math.pi, 180.0,
+                       360.0, 720.0, 1e6, 1e300, math.inf]) + [math.nan]  # fmt: skip
+
+
+def test_angle_normalisations_bit_for_bit():
+    """The compiled angles skip libm's fmod inside (-m, m): the same bits as torch.fmod everywhere,
+    at the interval's ends, one ulp inside and outside them, for -0.0, infinities and NaN."""
+    rng = random.Random(7)
+    values = (
+        ANGLE_EDGES + [rng.uniform(-20.0, 20.0) for _ in range(2000)] + [rng.uniform(-1e4, 1e4) for _ in range(500)]
+    )
+    for name in ("normal_absolute_angle", "normal_relative_angle", "normal_relative_angle_degrees",
+                 "normal_near_absolute_angle"):  # fmt: skip
+        expected = getattr(tang, name)(_t(values)).tolist()
+        got = [getattr(cang, name)(v) for v in values]
+        bad = [(v, g, e) for v, g, e in zip(values, got, expected, strict=True) if not _same(g, e)]
+        assert not bad, (name, bad[:5])
 
 
 def test_movement_rules_bit_for_bit():
@@ -189,6 +219,47 @@ def test_pie_arc_intersects_box_as_torch():
         assert got == want, (cx, cy, bx, by, last, new)
         count += got
     assert 100 < count < 1400
+
+
+def _sector_box(r: random.Random, cx: float, cy: float, last: float, sweep: float) -> tuple[float, float]:
+    """A float32 box corner near the sector's decisive places: a ray (its centre about a half diagonal
+    plus the margin off it), the 1200 px edge, or anywhere."""
+    mode = r.random()
+    if mode < 0.5:
+        h = r.choice([last, last + sweep])
+        along = r.uniform(-50.0, 1250.0)
+        off = r.choice([-1.0, 1.0]) * (cr._CLEAR + r.choice([-1.0, 1.0]) * 10.0 ** r.uniform(-4, 1))
+        px, py = along * math.sin(h) + off * math.cos(h), along * math.cos(h) - off * math.sin(h)
+    elif mode < 0.75:
+        h = last + r.uniform(-0.2, 1.2) * sweep
+        rho = r.choice([cr._INNER, cr._REACH]) + r.choice([-1.0, 1.0]) * 10.0 ** r.uniform(-4, 1.5)
+        px, py = rho * math.sin(h), rho * math.cos(h)
+    else:
+        px, py = r.uniform(-1300.0, 1300.0), r.uniform(-1300.0, 1300.0)
+    return float(np.float32(cx + px - 18.0)), float(np.float32(cy + py - 18.0))
+
+
+def test_sector_verdict_never_contradicts_the_exact_scan_test():
+    """The radar's early rejections and acceptance (``sector_verdict`` on ``sector_rays``) agree with the
+    exact test wherever they decide: random scanners and sweeps (0, tiny, up to pi, both signs), boxes
+    crowded around the rays and the 1200 px edge; each verdict decides thousands of cases."""
+    r = random.Random(11)
+    decided = {cr.OUTSIDE: 0, cr.INSIDE: 0, cr.UNDECIDED: 0}
+    for _ in range(30000):
+        cx, cy = r.uniform(0.0, 800.0), r.uniform(0.0, 600.0)
+        last = r.uniform(0.0, 2 * math.pi)
+        turn = r.choice([0.0, 1e-9, -1e-9, r.uniform(-0.8, 0.8), r.uniform(-math.pi, math.pi), math.pi])
+        new = (last + turn) % (2 * math.pi)
+        sweep = cr._sweep(last, new)
+        start, extent = cr.scan_sweep(last, new)
+        arc = cgeo.pie_arc(cx, cy, 1200.0, start, extent)
+        rays = cr.sector_rays(arc, sweep)
+        bx, by = _sector_box(r, cx, cy, last, sweep)
+        verdict = cr.sector_verdict(bx + 18.0 - cx, by + 18.0 - cy, *rays)
+        decided[verdict] += 1
+        if verdict != cr.UNDECIDED:
+            assert cr.scan_hits_box(arc, bx, by) == (verdict == cr.INSIDE), (cx, cy, bx, by, last, new)
+    assert min(decided.values()) > 2000, decided
 
 
 @pytest.mark.parametrize("start,extent,angle", [(0.0, 90.0, 45.0), (350.0, 20.0, 5.0), (10.0, -20.0, 355.0),
