@@ -81,8 +81,34 @@ def _term(kind: int, i: int, j: int, team_i: int, team_j: int, known: bool, xj: 
 
 
 @jit
-def torch_order_sum(kind: int, b: int, i: int, x, y, team, known, px, py, cx: float, cy: float) -> float:
-    """``values.sum(-1)`` of observer i's N terms ``kind``, added in the order of ATen's CPU ``sum``.
+def _accumulate(q: int, value: float, a0: float, a1: float, a2: float, a3: float):
+    """``value`` added into accumulator ``q`` of four (ATen's ``row_sum`` accumulators)."""
+    if q == 0:
+        a0 += value
+    elif q == 1:
+        a1 += value
+    elif q == 2:
+        a2 += value
+    else:
+        a3 += value
+    return a0, a1, a2, a3
+
+
+@jit
+def _kind_term(kind: int, i: int, j: int, team_i: int, team_j: int, known: bool, xj: float, yj: float, xi: float,
+               yi: float, cx: float, cy: float) -> float:  # fmt: skip
+    """``_term``, or 0.0 for ``kind`` -1 (no sum)."""
+    if kind < 0:
+        return 0.0
+    return _term(kind, i, j, team_i, team_j, known, xj, yj, xi, yi, cx, cy)
+
+
+@jit
+def ordered_sums(kind0: int, kind1: int, kind2: int, b: int, i: int, x, y, team, known, px, py, cx: float,
+                 cy: float) -> tuple[float, float, float, int, int]:  # fmt: skip
+    """``values.sum(-1)`` of observer i's N terms of up to three kinds (``kind1`` / ``kind2`` -1: none,
+    sum 0), each added in the order of ATen's CPU ``sum``, in one pass; and the counts of observer i's
+    known ``ENEMIES`` and ``MATES`` (``(p.known & which).sum(-1)``).
 
     ATen sums a contiguous float64 row of n values (``cascade_sum`` -> ``vectorized_inner_sum``,
     SumKernel.cpp) as ``V = n // 4`` vectors of 4 lanes: vector v goes into accumulator ``v % 4``
@@ -90,55 +116,68 @@ def torch_order_sum(kind: int, b: int, i: int, x, y, team, known, px, py, cx: fl
     added into 0; the scalar tail (values ``4 V .. n - 1``) is added first, then the 4 lanes in
     order, and the result onto the zeroed output. (Its multi-level cascade starts only at n >= 256,
     above the 255 robots PAL programs allow.) The loops visit the values in that order: the tail,
-    then lane by lane the lane's value of every vector (value ``j = 4 v + lane``). ``cx, cy``: the
-    centre of ``ENEMY_SQUARED_SPREAD``. (Counting lane and vector in nested loops instead of a
-    ``divmod`` of the step by ``V`` keeps a 64-bit integer division, tens of cycles, out of every term.)
+    then lane by lane the lane's value of every vector (value ``j = 4 v + lane``); each kind has its
+    own accumulators, so each sum is the one a pass of its own gives. ``cx, cy``: the centre of
+    ``ENEMY_SQUARED_SPREAD``. (One pass for several sums: ``table2_state`` made seven passes over the
+    robots, one sum or count each, and perception was a quarter of the fused loop's time; lane and
+    vector are counted in nested loops instead of a ``divmod`` of the step by ``V``, a 64-bit integer
+    division per term.)
     """
     n = x.shape[1]
     vectors = n // _SIMD_WIDTH
     grouped = vectors // _ILP * _ILP  # vectors added round-robin into the 4 accumulators
     team_i, xi, yi = team[b, i], x[b, i], y[b, i]
-    total = 0.0
+    total0 = 0.0
+    total1 = 0.0
+    total2 = 0.0
+    enemies = 0
+    mates = 0
+    for j in range(n):
+        if known[b, i, j]:
+            if _member(ENEMIES, i, j, team_i, team[b, j]):
+                enemies += 1
+            elif _member(MATES, i, j, team_i, team[b, j]):
+                mates += 1
     for j in range(vectors * _SIMD_WIDTH, n):  # the scalar tail
-        total += _term(kind, i, j, team_i, team[b, j], known[b, i, j], px[b, i, j], py[b, i, j], xi, yi, cx, cy)
-    a0 = 0.0
-    a1 = 0.0
-    a2 = 0.0
-    a3 = 0.0
+        kj, xj, yj, tj = known[b, i, j], px[b, i, j], py[b, i, j], team[b, j]
+        total0 += _term(kind0, i, j, team_i, tj, kj, xj, yj, xi, yi, cx, cy)
+        total1 += _kind_term(kind1, i, j, team_i, tj, kj, xj, yj, xi, yi, cx, cy)
+        total2 += _kind_term(kind2, i, j, team_i, tj, kj, xj, yj, xi, yi, cx, cy)
     for lane in range(_SIMD_WIDTH):
+        a00 = a01 = a02 = a03 = 0.0
+        a10 = a11 = a12 = a13 = 0.0
+        a20 = a21 = a22 = a23 = 0.0
         for v in range(vectors):
             j = v * _SIMD_WIDTH + lane
-            value = _term(kind, i, j, team_i, team[b, j], known[b, i, j], px[b, i, j], py[b, i, j], xi, yi, cx, cy)
             q = v % _ILP if v < grouped else 0
-            if q == 0:
-                a0 += value
-            elif q == 1:
-                a1 += value
-            elif q == 2:
-                a2 += value
-            else:
-                a3 += value
-        # the lane is complete (a lane of no vector, n < 4, adds nothing)
-        if vectors > 0:
-            a0 += a1
-            a0 += a2
-            a0 += a3
-            total += a0
-            a0 = 0.0
-            a1 = 0.0
-            a2 = 0.0
-            a3 = 0.0
-    return 0.0 + total
+            kj, xj, yj, tj = known[b, i, j], px[b, i, j], py[b, i, j], team[b, j]
+            value = _term(kind0, i, j, team_i, tj, kj, xj, yj, xi, yi, cx, cy)
+            a00, a01, a02, a03 = _accumulate(q, value, a00, a01, a02, a03)
+            value = _kind_term(kind1, i, j, team_i, tj, kj, xj, yj, xi, yi, cx, cy)
+            a10, a11, a12, a13 = _accumulate(q, value, a10, a11, a12, a13)
+            value = _kind_term(kind2, i, j, team_i, tj, kj, xj, yj, xi, yi, cx, cy)
+            a20, a21, a22, a23 = _accumulate(q, value, a20, a21, a22, a23)
+        if vectors > 0:  # the lane is complete (a lane of no vector, n < 4, adds nothing)
+            a00 += a01
+            a00 += a02
+            a00 += a03
+            total0 += a00
+            a10 += a11
+            a10 += a12
+            a10 += a13
+            total1 += a10
+            a20 += a21
+            a20 += a22
+            a20 += a23
+            total2 += a20
+    return 0.0 + total0, 0.0 + total1, 0.0 + total2, enemies, mates
 
 
 @jit
-def _count(b: int, i: int, team, known, which: int) -> int:
-    """``(p.known & which).sum(-1)`` of observer i."""
-    count = 0
-    for j in range(team.shape[1]):
-        if known[b, i, j] and _member(which, i, j, team[b, i], team[b, j]):
-            count += 1
-    return count
+def torch_order_sum(kind: int, b: int, i: int, x, y, team, known, px, py, cx: float, cy: float) -> float:
+    """``values.sum(-1)`` of observer i's N terms ``kind``, added in the order of ATen's CPU ``sum``
+    (``ordered_sums`` of one kind). ``cx, cy``: the centre of ``ENEMY_SQUARED_SPREAD``."""
+    return ordered_sums(kind, -1, -1, b, i, x, y, team, known, px, py, cx, cy)[0]
 
 
 @jit
@@ -205,14 +244,11 @@ def distances_to_tracks(b: int, i: int, j: int, x, y, px, py) -> float:
 def mean_position(b: int, i: int, x, y, team, known, px, py, which: int) -> tuple[float, float, bool]:
     """``mean_position``: mean last known position of observer i's known ``ENEMIES`` / ``MATES``, and
     whether there is one."""
-    count = _count(b, i, team, known, which)
-    denom = float(max(count, 1))
     kx, ky = (ENEMY_X, ENEMY_Y) if which == ENEMIES else (MATE_X, MATE_Y)
-    return (
-        torch_order_sum(kx, b, i, x, y, team, known, px, py, 0.0, 0.0) / denom,
-        torch_order_sum(ky, b, i, x, y, team, known, px, py, 0.0, 0.0) / denom,
-        count > 0,
-    )
+    sx, sy, _, enemies, mates = ordered_sums(kx, ky, -1, b, i, x, y, team, known, px, py, 0.0, 0.0)
+    count = enemies if which == ENEMIES else mates
+    denom = float(max(count, 1))
+    return sx / denom, sy / denom, count > 0
 
 
 @jit
@@ -247,16 +283,17 @@ def table2_state(
         requests = 1
     else:
         requests = 0
-    mate_count = _count(b, i, team, known, MATES)
+    # one pass: the enemies' mean position (mean_position) and the mates' distances, with both counts
+    ex, ey, mate_sum, enemy_count, mate_count = ordered_sums(
+        ENEMY_X, ENEMY_Y, MATE_DISTANCE, b, i, x, y, team, known, px, py, 0.0, 0.0
+    )
     near = 2
     if mate_count > 0:
-        mate_sum = torch_order_sum(MATE_DISTANCE, b, i, x, y, team, known, px, py, 0.0, 0.0)
         mean_mate_distance = mate_sum / float(mate_count)
         near = 0 if mean_mate_distance < TEAM_NEAR else (1 if mean_mate_distance <= TEAM_FAR else 2)
     grouping = 0
-    enemy_count = _count(b, i, team, known, ENEMIES)
     if enemy_count >= 2:
-        mx, my, _ = mean_position(b, i, x, y, team, known, px, py, ENEMIES)
+        mx, my = ex / float(enemy_count), ey / float(enemy_count)
         spread_sum = torch_order_sum(ENEMY_SQUARED_SPREAD, b, i, x, y, team, known, px, py, mx, my)
         grouping = 1 if math.sqrt(spread_sum / float(enemy_count)) >= ENEMY_SPREAD else 0
     index = 0

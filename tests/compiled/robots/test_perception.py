@@ -109,6 +109,28 @@ def test_full_knowledge_of_every_observer():
     assert_same_states(p, s)
 
 
+@pytest.mark.parametrize("n", [1, 3, 5, 10, 16, 19, 64, 255])
+def test_ordered_sums_of_three_kinds_in_one_pass_bit_for_bit(n):
+    """``ordered_sums`` adds each of its three kinds in ATen's order with accumulators of its own: every
+    slot equals torch's ``(p.x * w).sum(-1)`` of its kind, and the counts equal torch's."""
+    g = torch.Generator().manual_seed(100 + n)
+    b = 30
+    px = torch.rand(b, n, n, generator=g, dtype=torch.float64) * 10.0 ** torch.randint(-6, 6, (b, n, n), generator=g)
+    py = torch.rand(b, n, n, generator=g, dtype=torch.float64) * 10.0 ** torch.randint(-6, 6, (b, n, n), generator=g)
+    team = (torch.rand(b, n, generator=g) < 0.5).to(torch.int64)
+    known = torch.rand(b, n, n, generator=g) < 0.7
+    enemy, mate = relations(team)
+    x = np.zeros((b, n))
+    args = (x, x, team.numpy(), known.numpy(), px.numpy(), py.numpy(), 0.0, 0.0)
+    for observer in range(min(n, 3)):
+        got = [cper.ordered_sums(cper.ENEMY_X, cper.MATE_X, cper.ENEMY_Y, k, observer, *args) for k in range(b)]
+        for slot, (p, w) in enumerate(((px, enemy), (px, mate), (py, enemy))):
+            want = (p * (known & w).to(p.dtype)).sum(-1)[:, observer].numpy()
+            np.testing.assert_array_equal([r[slot] for r in got], want)
+        for slot, w in ((3, enemy), (4, mate)):
+            assert [r[slot] for r in got] == (known & w).sum(-1)[:, observer].tolist()
+
+
 @pytest.mark.parametrize("n", [1, 3, 4, 7, 8, 10, 16, 17, 33, 64, 255])
 def test_torch_order_sum_is_atens_sum_bit_for_bit(n):
     """The mean positions add in ATen's order: ``(p.x * w).sum(-1)`` of random rows, every n up to 255."""
