@@ -5,7 +5,7 @@ the torch functions, expression by expression. What differs, and why:
 
 - Sums over the robots (``mean_position``, the mean teammate distance and the enemy spread of
   ``table2_state``) are added in the order ATen's CPU ``sum`` adds a contiguous float64 row
-  (``torch_order_sum``), so that they agree with torch bit for bit, not only to rounding.
+  (``ordered_sums``), so that they agree with torch bit for bit, not only to rounding.
 - ``sin`` / ``cos`` are the C library's (``math``), ``atan2`` / ``hypot`` Java's StrictMath
   (``compiled.arena.fdlibm``); torch's CPU kernels (SLEEF) differ from both in the last bit for
   about 0.2 % of arguments, so a scanned position or a distance can differ by 1 ulp.
@@ -37,7 +37,7 @@ LOW_RADIX, BIG_RADIX, REQUESTS_RADIX, NEAR_RADIX, GROUPING_RADIX = STATE_RADICES
 _SIMD_WIDTH = 4  # float64 lanes of ATen's sum kernel (Vectorized<double>, 256-bit; also on AVX-512 CPUs)
 _ILP = 4  # its independent accumulators (row_sum's ilp_factor)
 
-# terms of torch_order_sum: what is added for robot j of observer i
+# terms of ordered_sums: what is added for robot j of observer i
 ENEMY_X, ENEMY_Y, MATE_X, MATE_Y, MATE_DISTANCE, ENEMY_SQUARED_SPREAD = range(6)
 ENEMIES, MATES = 0, 1  # the ``which`` masks of mean_position / closest
 
@@ -92,6 +92,12 @@ def _accumulate(q: int, value: float, a0: float, a1: float, a2: float, a3: float
     else:
         a3 += value
     return a0, a1, a2, a3
+
+
+@jit
+def _add_lane(total: float, a0: float, a1: float, a2: float, a3: float) -> float:
+    """``total`` plus a complete lane: accumulators 1, 2, 3 added into 0 in turn, then 0 onto the total."""
+    return total + (((a0 + a1) + a2) + a3)
 
 
 @jit
@@ -158,18 +164,9 @@ def ordered_sums(kind0: int, kind1: int, kind2: int, b: int, i: int, x, y, team,
             value = _kind_term(kind2, i, j, team_i, tj, kj, xj, yj, xi, yi, cx, cy)
             a20, a21, a22, a23 = _accumulate(q, value, a20, a21, a22, a23)
         if vectors > 0:  # the lane is complete (a lane of no vector, n < 4, adds nothing)
-            a00 += a01
-            a00 += a02
-            a00 += a03
-            total0 += a00
-            a10 += a11
-            a10 += a12
-            a10 += a13
-            total1 += a10
-            a20 += a21
-            a20 += a22
-            a20 += a23
-            total2 += a20
+            total0 = _add_lane(total0, a00, a01, a02, a03)
+            total1 = _add_lane(total1, a10, a11, a12, a13)
+            total2 = _add_lane(total2, a20, a21, a22, a23)
     return 0.0 + total0, 0.0 + total1, 0.0 + total2, enemies, mates
 
 
