@@ -207,6 +207,24 @@ def bench_train(
     return _timed(run, b, turns, repeats, device, warmup)
 
 
+def paper_batch(b: int, device: str = "cpu", dtype: str = "float64", backend: str = "torch"):
+    """``(env, policy, learner)`` of ``experiment=paper``: the 24 cases of Table 6 x ``B / 24`` replications
+    in one batch of B battles, seed 1 (also used by ``scripts/probes/kernel_profile.py``)."""
+    from paltorch.cases import CaseBatch
+    from paltorch.config import OPPONENTS, CaseSettings
+    from paltorch.training import build
+
+    cases = [
+        CaseSettings(o, **{role: name})
+        for o in OPPONENTS
+        for role in ("commander", "gunner", "driver")
+        for name in ("TS", "TN", "FS", "FN")
+    ]
+    batch = CaseBatch(cases, b // 24)
+    return build(b, batch.opponents(), batch.personalities(), seed=1,
+                 battle_ids=batch.battle_ids(), device=device, dtype=dtype, backend=backend)  # fmt: skip
+
+
 def bench_paper(
     b: int,
     turns: int,
@@ -219,20 +237,9 @@ def bench_paper(
 ) -> list[float]:
     """Battle-turns/s of ``experiment=paper``'s loop (``paltorch.training.run`` without its files):
     the 24 cases of Table 6 (half of them against the learning opponent) x ``B / 24`` replications."""
-    from paltorch.cases import CaseBatch
-    from paltorch.config import OPPONENTS, CaseSettings
     from paltorch.metrics.rounds import RoundRecorder
-    from paltorch.training import build
 
-    cases = [
-        CaseSettings(o, **{role: name})
-        for o in OPPONENTS
-        for role in ("commander", "gunner", "driver")
-        for name in ("TS", "TN", "FS", "FN")
-    ]
-    batch = CaseBatch(cases, b // 24)
-    env, policy, learner = build(b, batch.opponents(), batch.personalities(), seed=1,
-                                 battle_ids=batch.battle_ids(), device=device, dtype=dtype, backend=backend)  # fmt: skip
+    env, policy, learner = paper_batch(b, device, dtype, backend)
     td = env.reset()
     if loop == "fused":
         return _timed_fused(env, policy, learner, b, turns, repeats, warmup)

@@ -31,21 +31,17 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "scripts"))  # bench.paper_batch
 
 
 def _fused(b: int):
-    """A fused loop over the 24 Table 6 cases x ``b // 24`` replications, 300 turns played."""
-    from paltorch.cases import CaseBatch
-    from paltorch.config import OPPONENTS, CaseSettings
+    """A fused loop over the 24 Table 6 cases x ``b // 24`` replications (``bench.paper_batch``), 300 turns played."""
+    from bench import paper_batch
+
     from paltorch.loops.fused_loop import FusedLoop
     from paltorch.metrics.rounds import RoundRecorder
-    from paltorch.training import build
 
-    cases = [CaseSettings(o, **{r: p}) for o in OPPONENTS for r in ("commander", "gunner", "driver")
-             for p in ("TS", "TN", "FS", "FN")]  # fmt: skip
-    batch = CaseBatch(cases, b // 24)
-    env, policy, learner = build(b, batch.opponents(), batch.personalities(), seed=1,
-                                 battle_ids=batch.battle_ids(), backend="numba")  # fmt: skip
+    env, policy, learner = paper_batch(b, backend="numba")
     env.reset()
     fused = FusedLoop(env, policy, learner, RoundRecorder(b, 1500, 2, 5, env.base_env.float_dtype, env.device))
     fused.play(300)
