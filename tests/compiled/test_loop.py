@@ -3,6 +3,7 @@ Q-tables, round records and policy counters, bit for bit."""
 
 from __future__ import annotations
 
+import numba
 import pytest
 import torch
 
@@ -88,6 +89,16 @@ def test_mixed_batch_of_all_cases_over_1500_turns(mixed_torchrl):
 def test_the_call_size_does_not_change_the_numbers(mixed_torchrl):
     fused = fused_loop(_objects(CASES, rounds=10), [1, 2, 3, 50, 444, 500, TURNS - 1000])
     assert_same_learning(mixed_torchrl, fused)
+
+
+def test_the_thread_count_does_not_change_the_numbers(mixed_torchrl):
+    threads = numba.get_num_threads()
+    try:
+        for count in sorted({1, min(2, numba.config.NUMBA_NUM_THREADS)}):
+            numba.set_num_threads(count)
+            assert_same_learning(mixed_torchrl, fused_loop(_objects(CASES, rounds=10), [TURNS]))
+    finally:
+        numba.set_num_threads(threads)
 
 
 def test_battles_stop_after_their_last_round():
