@@ -112,11 +112,14 @@ def reset_battle(b: int, st, positions, pal, per, sam, nxt, rep, tac, env, resta
 
 
 @jit_inline
-def step_battle(b: int, st, cmd, ev, scratch, pal, per, sam, nxt, rep, tac, env, max_round_turns: int) -> None:
-    """``BattleEnv._step`` for battle ``b``: programs, the arena's turn, perception and rewards."""
+def step_battle(b: int, st, cmd, ev, scratch, pal, per, sam, nxt, rep, tac, env, max_round_turns: int,
+                full: bool) -> None:  # fmt: skip
+    """``BattleEnv._step`` for battle ``b``: programs, the arena's turn, perception and rewards
+    (``full``: every field as the env gives it; without it, only what the fused loop reads later:
+    ``programs.commands``, ``programs.after_turn``)."""
     n = st.x.shape[1]
     # programs at robot time t: the PAL agents' commands, the sample team's pending ones
-    pal_programs.commands(b, st, pal, per, tac, env.actions, env.choosing, cmd)
+    pal_programs.commands(b, st, pal, per, tac, env.actions, env.choosing, cmd, env.scripted, full)
     for i in range(n):
         if env.scripted[b, i]:
             copy_commands(b, i, nxt, cmd)
@@ -125,7 +128,7 @@ def step_battle(b: int, st, cmd, ev, scratch, pal, per, sam, nxt, rep, tac, env,
     # the turn
     arena_step.step_battle(b, st, cmd, ev, scratch)
     # the PAL robots observe it and complete their actions; the winner; the sample team reacts
-    pal_programs.after_turn(b, st, ev, env.scripted, pal, per, tac, rep)
+    pal_programs.after_turn(b, st, ev, env.scripted, pal, per, tac, rep, full)
     if ev.round_decided[b]:
         team = ev.winner_team[b]
         env.winner[b] = 0 if team < 0 else (1 if team == 0 else 2)
@@ -156,7 +159,7 @@ def step_battle(b: int, st, cmd, ev, scratch, pal, per, sam, nxt, rep, tac, env,
 def _step_range(st, cmd, ev, scratch, pal, per, sam, nxt, rep, tac, env, max_round_turns, lo: int, hi: int) -> None:
     """``step_battle`` of battles ``lo .. hi - 1``."""
     for b in range(lo, hi):
-        step_battle(b, st, cmd, ev, scratch, pal, per, sam, nxt, rep, tac, env, max_round_turns)
+        step_battle(b, st, cmd, ev, scratch, pal, per, sam, nxt, rep, tac, env, max_round_turns, True)
 
 
 @jit_nogil

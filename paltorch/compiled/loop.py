@@ -7,7 +7,9 @@ battle's turn is the TorchRL loop's step for that battle, in its order:
 
 1. ``EpsilonGreedyPolicy`` for the agents that choose (``choose_role``), which also remembers the
    choice (``TabularQLearner``) and counts it (``RoundRecorder.count_choices``); the call counter +1;
-2. ``BattleEnv.step`` (``engine.step_battle``: programs, arena, perception, Eq. 2 rewards);
+2. ``BattleEnv.step`` (``engine.step_battle``: programs, arena, perception, Eq. 2 rewards), without
+   what nothing reads: the Table 2 states of agents that neither learn nor choose, and the PAL
+   perception and commands of scripted robots;
 3. ``PersonalityReward`` and the Eq. 1 update of every agent whose action completed (``learn_role``);
 4. at the end of a round (done or truncated): its ``RoundRecorder`` row, and the next round's reset
    (``engine.reset_battle``), as ``step_and_maybe_reset`` does.
@@ -108,7 +110,7 @@ def play_battle(b, st, cmd, ev, scratch, pal, per, sam, nxt, rep, tac, env, max_
             cfg.epsilon,
             keys,
         )
-        engine.step_battle(b, st, cmd, ev, scratch, pal, per, sam, nxt, rep, tac, env, max_round_turns)
+        engine.step_battle(b, st, cmd, ev, scratch, pal, per, sam, nxt, rep, tac, env, max_round_turns, False)
         learn_role(
             b,
             0,

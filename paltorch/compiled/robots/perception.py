@@ -182,6 +182,7 @@ def observe(
     b: int, x, y, heading, velocity, energy, alive, team, time, scanned, scan_bearing, scan_distance, bullet_victim,
     bullet_owner, bullet_damage, message, scripted, known, px, py, track_heading, track_velocity, track_energy,
     seen_time, last_damage, last_shooter, urgent_time, urgent_attacker, normal_time, named_target, named_time,
+    scripted_too: bool,
 ) -> None:  # fmt: skip
     """``observe``: updates battle b's knowledge with one turn's events, on the arena after that turn.
 
@@ -189,12 +190,15 @@ def observe(
     scan_distance [B, N, N]``, ``bullet_victim, bullet_owner, bullet_damage [B, K]`` and ``message
     [B, N]``; ``scripted [B, N]``, robots whose messages PAL robots ignore (``Lineup.pal_view``);
     then every perception field (``px, py, track_*`` are its ``x, y, heading, velocity, energy``),
-    updated in place.
+    updated in place; the scans and messages of scripted observers only with ``scripted_too`` (as
+    the torch function; nothing reads them, since the sample team commands those robots).
     """
     n = x.shape[1]
     t = time[b]
     # scans (ScannedRobotEvent); RobotDeathEvent drops the track
     for i in range(n):
+        if scripted[b, i] and not scripted_too:
+            continue
         for j in range(n):
             if scanned[b, i, j]:
                 angle = heading[b, i] + scan_bearing[b, i, j]
@@ -210,7 +214,7 @@ def observe(
     hits.last_slot(b, bullet_victim, bullet_owner, bullet_damage, -math.inf, team, last_shooter)
     # messages sent at t-1, received now (MessageEvent) by living teammates; the lowest sender with a help wins
     for i in range(n):
-        if not alive[b, i]:
+        if not alive[b, i] or (scripted[b, i] and not scripted_too):
             continue
         got_help = False
         got_target = False

@@ -73,14 +73,17 @@ def start_round(b: int, pal, per) -> None:
 
 
 @jit
-def commands(b: int, st, pal, per, tac, actions, choosing, cmd) -> None:
+def commands(b: int, st, pal, per, tac, actions, choosing, cmd, scripted, full: bool) -> None:
     """``PalPrograms.commands`` for battle b: starts the chosen actions and writes every robot's commands.
 
     Args:
         st: ``ArenaArrays``, the arena after the last turn. pal: ``PalArrays``, in place.
         per: ``PerceptionArrays`` (read). tac: ``TacticsValues``.
         actions: ``[3, B, N]`` int64 actions, read where ``choosing [3, B, N]`` (bool) is True.
-        cmd: ``CommandArrays``; every field of row ``b`` is written.
+        cmd: ``CommandArrays``; every field of row ``b`` is written (without ``full``, only the rows
+            of robots not ``scripted [B, N]``).
+        full: also the PAL commands of scripted robots, as the torch programs compute them (the env
+            replaces them with the sample team's; the fused loop skips them).
     """
     n = st.x.shape[1]
     for r in range(NUM_ROLES):
@@ -93,6 +96,8 @@ def commands(b: int, st, pal, per, tac, actions, choosing, cmd) -> None:
                 pal.hits[r, b, i] = 0
     key = -1  # the PROGRAM stream's key of this turn, hashed at the first starting driver
     for i in range(n):
+        if scripted[b, i] and not full:
+            continue
         alive = st.alive[b, i]
         # Commands.idle: nothing set, no message
         cmd.distance[b, i] = 0.0
@@ -186,20 +191,26 @@ def bullet_hits(b: int, team, bullet_victim, bullet_owner, hits_enemy, hits_team
 
 
 @jit
-def after_turn(b: int, st, ev, scripted, pal, per, tac, rep) -> None:
+def after_turn(b: int, st, ev, scripted, pal, per, tac, rep, full: bool) -> None:
     """``PalPrograms.after_turn`` for battle b: perception, completions, Eq. 2 rewards, Table 2 states.
 
     Args:
         st: ``ArenaArrays`` after the turn. ev: ``EventArrays`` of the turn. scripted: ``[B, N]`` bool,
             robots run by the sample team (their messages are ignored). pal, per: updated in place.
-        tac: ``TacticsValues``. rep: ``ReportArrays``; row ``b`` of every field is written.
+        tac: ``TacticsValues``. rep: ``ReportArrays``; row ``b`` of every field is written (without
+            ``full``, ``state_index`` only where it is read).
+        full: every robot's Table 2 state (the env's observation) and the perception of scripted robots,
+            as the torch programs compute them. Without it (the fused loop), only what is read later:
+            the states of PAL robots with an agent that completed its action (Eq. 1's next state) or
+            chooses next turn (about 22% of robot-turns in ``experiment=paper``), and no perception of
+            scripted robots (their commands are the sample team's).
     """
     n = st.x.shape[1]
     perception_rules.observe(
         b, st.x, st.y, st.heading, st.velocity, st.energy, st.alive, st.team, st.time, ev.scanned, ev.scan_bearing,
         ev.scan_distance, ev.bullet_victim, ev.bullet_owner, ev.bullet_damage, ev.message, scripted, per.known,
         per.x, per.y, per.heading, per.velocity, per.energy, per.seen_time, per.last_damage, per.last_shooter,
-        per.urgent_time, per.urgent_attacker, per.normal_time, per.named_target, per.named_time,
+        per.urgent_time, per.urgent_attacker, per.normal_time, per.named_target, per.named_time, full,
     )  # fmt: skip
     bullet_hits(b, st.team, ev.bullet_victim, ev.bullet_owner, rep.hits_enemy, rep.hits_teammate)
     # a bullet of >= help_damage from an enemy: cry for help in the next message (DESIGN §3.3)
@@ -240,10 +251,15 @@ def after_turn(b: int, st, ev, scripted, pal, per, tac, rep) -> None:
             rep.reward[r, b, i] = base if comp else 0.0
             pal.active[r, b, i] = active and not comp
             rep.choose[r, b, i] = not pal.active[r, b, i] and st.alive[b, i] and can_act_battle
-        rep.state_index[b, i] = perception_rules.table2_state(
-            b, i, st.time, st.energy, st.x, st.y, st.team, per.known, per.x, per.y, per.last_damage,
-            per.urgent_time, per.normal_time, tac,
-        )  # fmt: skip
+        needed = full
+        if not scripted[b, i]:
+            for r in range(NUM_ROLES):
+                needed = needed or rep.completed[r, b, i] or rep.choose[r, b, i]
+        if needed:
+            rep.state_index[b, i] = perception_rules.table2_state(
+                b, i, st.time, st.energy, st.x, st.y, st.team, per.known, per.x, per.y, per.last_damage,
+                per.urgent_time, per.normal_time, tac,
+            )  # fmt: skip
 
 
 @jit

@@ -174,7 +174,7 @@ def _events(b: int, n: int, k: int, g: torch.Generator) -> layout.EventArrays:
 
 def test_observe_matches_torch_on_random_turns():
     """Several turns of random events on the same perception: every field, bit for bit where no sin is
-    involved and to 1e-9 for the scanned positions."""
+    involved and to 1e-9 for the scanned positions; without ``scripted_too``, the same PAL rows."""
     g = torch.Generator().manual_seed(7)
     s = two_teams(spread_out())
     b, n, k = 1, 10, 80
@@ -182,6 +182,7 @@ def test_observe_matches_torch_on_random_turns():
     scripted[0, 5:] = True  # robots 5-9 run the sample team: their codes are not PAL messages
     p = Perception.empty(b, n, torch.float64)
     per = layout.perception_arrays(p)
+    per_pal = layout.perception_arrays(Perception.empty(b, n, torch.float64))
     got_help = 0
     for turn in range(12):
         s.time[0] = turn + 1
@@ -195,18 +196,24 @@ def test_observe_matches_torch_on_random_turns():
         view.message = torch.where(torch.from_numpy(scripted), -1, tev.message)
         p = observe(p, s, view)
         st = layout.arena_arrays(s)
-        cper.observe(
-            0, st.x, st.y, st.heading, st.velocity, st.energy, st.alive, st.team, st.time, ev.scanned, ev.scan_bearing,
-            ev.scan_distance, ev.bullet_victim, ev.bullet_owner, ev.bullet_damage, ev.message, scripted, per.known,
-            per.x, per.y, per.heading, per.velocity, per.energy, per.seen_time, per.last_damage, per.last_shooter,
-            per.urgent_time, per.urgent_attacker, per.normal_time, per.named_target, per.named_time,
-        )  # fmt: skip
+        for target, scripted_too in ((per, True), (per_pal, False)):
+            cper.observe(
+                0, st.x, st.y, st.heading, st.velocity, st.energy, st.alive, st.team, st.time, ev.scanned,
+                ev.scan_bearing, ev.scan_distance, ev.bullet_victim, ev.bullet_owner, ev.bullet_damage, ev.message,
+                scripted, target.known, target.x, target.y, target.heading, target.velocity, target.energy,
+                target.seen_time, target.last_damage, target.last_shooter, target.urgent_time,
+                target.urgent_attacker, target.normal_time, target.named_target, target.named_time, scripted_too,
+            )  # fmt: skip
         expected = layout.perception_arrays(p)
+        pal_rows = ~scripted[0]
         for name in layout.PERCEPTION_FIELDS:
             a, e = getattr(per, name), getattr(expected, name)
+            # without scripted_too (the fused loop) the PAL observers' rows are the same
+            np.testing.assert_array_equal(getattr(per_pal, name)[0, pal_rows], a[0, pal_rows], err_msg=name)
             if name in ("x", "y"):
                 np.testing.assert_allclose(a, e, rtol=0, atol=1e-9, err_msg=name)
                 getattr(per, name)[...] = e  # go on from torch's values (no drift)
+                getattr(per_pal, name)[...] = e
             else:
                 np.testing.assert_array_equal(a, e, err_msg=name)
         got_help += int((per.urgent_time[0] == turn + 1).sum())
@@ -234,6 +241,7 @@ def test_help_from_the_lowest_sender_counts():
         ev.scan_distance, ev.bullet_victim, ev.bullet_owner, ev.bullet_damage, ev.message, np.zeros((b, n), bool),
         per.known, per.x, per.y, per.heading, per.velocity, per.energy, per.seen_time, per.last_damage,
         per.last_shooter, per.urgent_time, per.urgent_attacker, per.normal_time, per.named_target, per.named_time,
+        True,
     )  # fmt: skip
     expected = layout.perception_arrays(p)
     for name in layout.PERCEPTION_FIELDS:

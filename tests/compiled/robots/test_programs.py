@@ -126,7 +126,7 @@ def _commands_turn(rec: Record, step: int, env: BattleEnv, actions: dict, choose
     acts = np.stack([actions[r].numpy() for r in ROLES])
     chs = np.stack([choose[r].numpy() for r in ROLES])
     for b in range(B):
-        cprog.commands(b, st, pal, per, tac, acts, chs, cmd)
+        cprog.commands(b, st, pal, per, tac, acts, chs, cmd, env.scripted.numpy(), True)
     expected = layout.command_arrays(c_ref)
     for name in layout.COMMAND_FIELDS:
         got, want = getattr(cmd, name), getattr(expected, name)
@@ -177,7 +177,7 @@ def _after_turn(rec: Record, step: int, env: BattleEnv, ref: PalPrograms, tac) -
     rep = _report_arrays(B, env.num_robots)
     scripted = env.scripted.numpy()
     for b in range(B):
-        cprog.after_turn(b, st, ev, scripted, pal, per, tac, rep)
+        cprog.after_turn(b, st, ev, scripted, pal, per, tac, rep, True)
     for k, r in enumerate(ROLES):
         for name in ("completed", "terminal", "reward", "choose"):
             rec.same(f"turn {step} report.{name}[{r}]", getattr(rep, name)[k], getattr(report, name)[r])
