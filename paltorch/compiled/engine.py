@@ -132,7 +132,7 @@ def step_battle(b: int, st, cmd, ev, scratch, pal, per, sam, nxt, rep, tac, env,
     if ev.round_decided[b]:
         team = ev.winner_team[b]
         env.winner[b] = 0 if team < 0 else (1 if team == 0 else 2)
-    sample_team.after_turn(b, st, ev, sam, nxt)
+    sample_team.after_turn(b, st, ev, sam, nxt, env.scripted, full)
     # the round figures (BattleEnv._step) and the agents that choose next
     for i in range(n):
         if env.fought[b, i]:

@@ -125,9 +125,13 @@ def start_round(b, sam, nxt, st) -> None:
 
 
 @jit_inline
-def after_turn(b, st, ev, sam, nxt) -> None:
+def after_turn(b, st, ev, sam, nxt, scripted, full: bool) -> None:
     """``SampleTeamPrograms.after_turn`` for battle ``b``: the events of the last turn in, the commands of
-    this robot time out (every robot's row of ``nxt``). The droids read the leaders' last messages first."""
+    this robot time out (every robot's row of ``nxt``). The droids read the leaders' last messages first.
+
+    ``full``: MyFirstLeader's program also for the leaders of PAL teams, as torch computes it (their
+    commands are discarded: the env copies ``nxt`` only for the ``scripted [B, N]`` robots); the fused
+    loop runs it only for scripted leaders."""
     idle_commands(b, nxt)
     droids(
         b, st.time, st.team, st.alive, st.is_droid, st.gun_turn_remaining, st.x, st.y, st.gun_heading, ev.message,
@@ -143,7 +147,7 @@ def after_turn(b, st, ev, sam, nxt) -> None:
         sam.scan_valid, sam.scan_x, sam.scan_y, sam.scan_order, sam.sent_x, sam.sent_y, sam.sent_order,
         sam.believed_mate,
         nxt.distance, nxt.set_distance, nxt.radar_turn, nxt.set_radar_turn, nxt.body_turn, nxt.set_body_turn,
-        nxt.message,
+        nxt.message, scripted, full,
     )  # fmt: skip
 
 
@@ -216,11 +220,15 @@ def droids(
     fire, fire_power, gun_turn, set_gun_turn,
 ) -> None:  # fmt: skip
     """``SampleTeamPrograms._droids`` for battle ``b``: MyFirstDroid's ``onMessageReceived`` queue, the
-    blocking ``turnGunRight`` then ``fire(3)``; the queue bookkeeping runs for every robot, as in torch."""
+    blocking ``turnGunRight`` then ``fire(3)``. Torch runs the queue bookkeeping for every robot; for a
+    robot that is no droid it is a no-op (no message, an empty queue, phase ``DROID_IDLE`` from
+    ``start_round`` on), so only droids, living or dead, are visited."""
     n = droid_phase.shape[1]
     nq = queue_x.shape[2]
     now = time[b]
     for i in range(n):
+        if not is_droid[b, i]:
+            continue
         droid = is_droid[b, i] and alive[b, i]
         lead = team[b, i]
         code = _message_code(message, team, alive, b, i) if droid else NO_MESSAGE  # got = ... & droid
@@ -295,7 +303,7 @@ def leaders(
     distance_remaining, bullet_victim, bullet_hit_bearing, scanned, scan_bearing, scan_distance,
     leader_phase, turning_of, hit_time_of, hit_bearing, scan_valid, scan_x, scan_y, scan_order,
     sent_x, sent_y, sent_order, believed_mate,
-    distance_of, set_distance, radar_turn, set_radar_turn, body_turn, set_body_turn, message,
+    distance_of, set_distance, radar_turn, set_radar_turn, body_turn, set_body_turn, message, scripted, full,
 ) -> None:  # fmt: skip
     """``SampleTeamPrograms._leaders`` for battle ``b``: MyFirstLeader's ``onHitByBullet`` (the last hit of
     a turn), ``onScannedRobot`` broadcasts in Robocode's dispatch order, and ``run()``'s ahead / back loop."""
@@ -309,6 +317,8 @@ def leaders(
             hit_time_of[b, v] = now
     key = stream_key(seed[b], battle_id[b], PROGRAM, total_turns[b])  # the scan-order ties
     for i in range(n):
+        if not full and not (scripted[b, i] and is_leader[b, i] and not is_droid[b, i]):
+            continue  # not a MyFirstLeader: its scans, messages and commands are never read
         leader = _is_leader(is_leader, is_droid, alive, b, i)
         # ScannedRobotEvent (priority 10) of enemies: slot 1 -> slot 0, this turn's into slot 1
         heading_degrees = to_degrees(heading[b, i])

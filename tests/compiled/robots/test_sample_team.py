@@ -64,15 +64,26 @@ def cases():
     return capture(3, True, 140, 2) + capture(11, False, 80, 2)
 
 
+def run_compiled(pre, state, events, full: bool = True):
+    """One robot turn of the compiled programs (``full``: also MyFirstLeader's program for PAL leaders)."""
+    sam, nxt = sample_arrays(pre), command_arrays(pre.next)
+    st, ev = arena_arrays(state), event_arrays(events)
+    for b in range(B):
+        compiled.after_turn(b, st, ev, sam, nxt, scripted_of(state), full)
+    return sam, nxt
+
+
 def run_both(pre, state, events):
     """One robot turn of the torch programs and of the compiled ones from the same inputs."""
     ref = copy.deepcopy(pre)
     ref.after_turn(state, events)
-    sam, nxt = sample_arrays(pre), command_arrays(pre.next)
-    st, ev = arena_arrays(state), event_arrays(events)
-    for b in range(B):
-        compiled.after_turn(b, st, ev, sam, nxt)
+    sam, nxt = run_compiled(pre, state, events)
     return ref, sam, nxt
+
+
+def scripted_of(state) -> np.ndarray:
+    """``[B, N]`` the sample team's robots: the opponent, the team of the last robot."""
+    return (state.team == state.team[:, -1:]).numpy()
 
 
 def seen_of(pre, state, events) -> np.ndarray:
@@ -130,6 +141,26 @@ def test_after_turn_matches_torch(cases):
         cover["aim"] += int(ref.next.set_gun_turn.sum())
         cover["sent"] += int((ref.next.message >= 0).sum())
     assert all(v > 0 for v in cover.values()), cover
+
+
+def test_the_fused_loops_programs_give_the_same_scripted_rows(cases):
+    """Without ``full`` (the fused loop) only the sample team's own robots run its programs: their
+    commands (what the env copies), the leaders' and the droids' program fields are those of the
+    full run, bit for bit."""
+    skipped = 0
+    for pre, state, events in cases:
+        sam, nxt = run_compiled(pre, state, events, full=True)
+        fast_sam, fast_nxt = run_compiled(pre, state, events, full=False)
+        rows = scripted_of(state)
+        leaders = rows & (state.is_leader & ~state.is_droid).numpy()
+        for f in fields(Commands):
+            np.testing.assert_array_equal(getattr(fast_nxt, f.name)[rows], getattr(nxt, f.name)[rows], err_msg=f.name)
+        for name in SAMPLE_FIELDS:
+            own = rows if name.startswith(("droid_", "queue_")) or name == "believed_mate" else leaders
+            np.testing.assert_array_equal(getattr(fast_sam, name)[own], getattr(sam, name)[own], err_msg=name)
+        pal_leader = (state.is_leader & ~state.is_droid & state.alive).numpy() & ~rows
+        skipped += int(pal_leader.sum())
+    assert skipped > 0  # the PAL teams' leaders were skipped
 
 
 def test_hand_made_ties_and_deaths(cases):
