@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from tests.cli_runs import run_many
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -26,10 +28,11 @@ def test_battle_writes_rounds_json(tmp_path):
 
 
 def test_battle_rejects_bad_input():
-    for args, message in ((["team_a=robot"], "team_a must be one of"), (["rounds=x"], "rounds must be an integer"),
-                          (["colour=red"], "unknown argument 'colour=red'"), (["rounds=0"], "rounds must be an integer >= 1")):  # fmt: skip
-        run = subprocess.run([sys.executable, "scripts/battle.py", *args], cwd=ROOT, capture_output=True, text=True)
-        assert run.returncode == 2 and message in run.stderr
+    cases = ((["team_a=robot"], "team_a must be one of"), (["rounds=x"], "rounds must be an integer"),
+             (["colour=red"], "unknown argument 'colour=red'"), (["rounds=0"], "rounds must be an integer >= 1"))  # fmt: skip
+    runs = run_many("scripts/battle.py", [args for args, _ in cases], preload=("torch", "paltorch.robots.match"))
+    for run, (_, message) in zip(runs, cases, strict=True):
+        assert run.returncode == 2 and message in run.stderr, run
 
 
 def test_compare_rounds_on_the_validation_files():

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.cli_runs import run_many
+
 ROOT = Path(__file__).resolve().parents[1]
 ROBOCODE_JAR = Path("/usr/share/java/robocode.jar")
 
@@ -35,18 +37,18 @@ def test_paltorch_rows_and_the_skip_message_without_robocode(tmp_path):
     assert all(r["battle_turns"] > 0 and r["battle_turns_per_s"] > 0 and "x_overall" not in r for r in rows)
 
 
-@pytest.mark.parametrize(
-    ("args", "message"),
-    [
-        (("--backend", "warp"), "--backend: unknown backend 'warp' (allowed: numba, torch, pymunk)"),
-        (("--sizes", "0"), "--sizes takes a comma list of integers >= 1, got '0'"),
-        (("--rounds", "0"), "--rounds must be >= 1, got 0"),
-        (("--cpu-constant-ms", "x"), "--cpu-constant-ms must be 'auto' or a number > 0, got 'x'"),
-    ],
-)
-def test_bad_input_is_one_line(args, message):
-    out = subprocess.run([sys.executable, "scripts/bench_robocode.py", *args], cwd=ROOT, capture_output=True, text=True)
-    assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr
+BAD_INPUT = [
+    (["--backend", "warp"], "--backend: unknown backend 'warp' (allowed: numba, torch, pymunk)"),
+    (["--sizes", "0"], "--sizes takes a comma list of integers >= 1, got '0'"),
+    (["--rounds", "0"], "--rounds must be >= 1, got 0"),
+    (["--cpu-constant-ms", "x"], "--cpu-constant-ms must be 'auto' or a number > 0, got 'x'"),
+]
+
+
+def test_bad_input_is_one_line():
+    runs = run_many("scripts/bench_robocode.py", [args for args, _ in BAD_INPUT], preload=("torch",))
+    for out, (_, message) in zip(runs, BAD_INPUT, strict=True):
+        assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr, out
 
 
 @pytest.mark.skipif(

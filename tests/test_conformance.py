@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from paltorch.conformance import BACKENDS, format_reports, load_trace, run_conformance
+from tests.cli_runs import run_many
 
 ROOT = Path(__file__).resolve().parents[1]
 TRACE_DIR = ROOT / "tests" / "data" / "robocode"
@@ -153,22 +152,21 @@ def test_bad_trace_files(tmp_path):
         load_trace(wrong)
 
 
-def _script(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "scripts/conformance.py", *args], cwd=ROOT, capture_output=True, text=True)
-
-
 def test_script_exit_codes(tmp_path):
     (tmp_path / "a_accel_stop.json").write_text((TRACE_DIR / "a_accel_stop.json").read_text())
     _two_bullet_trace(tmp_path / "two_bullets.json", {"SNorth*": 68.0, "SSouth*": 84.0})
-    ok = _script(str(tmp_path), "--backend", "numba")  # ORDER is not a failure
+    (tmp_path / "alone").mkdir()
+    one = _two_bullet_trace(tmp_path / "alone" / "one.json", {"SNorth*": 80.0}, south_fires=False)
+    runs = run_many("scripts/conformance.py", [
+        [str(tmp_path), "--backend", "numba"], [str(one)], [str(tmp_path / "nope.json")],
+        ["tests/data/robocode/a_accel_stop.json", "--backend", "cuda"],
+    ], preload=("paltorch.conformance",))  # fmt: skip
+    ok, fail, missing, unknown = runs  # ok: ORDER is not a failure
     assert ok.returncode == 0 and "PASS" in ok.stdout and "ORDER" in ok.stdout
     assert "numba: 1 passed, 1 order-dependent, 0 failed" in ok.stdout
-    fail = _script(str(_two_bullet_trace(tmp_path / "one.json", {"SNorth*": 80.0}, south_fires=False)))
     assert (
         fail.returncode == 1 and "FAIL" in fail.stdout and "torch: 0 passed, 0 order-dependent, 1 failed" in fail.stdout
     )
-    missing = _script(str(tmp_path / "nope.json"))
     assert missing.returncode == 2 and "does not exist" in missing.stderr and "Traceback" not in missing.stderr
-    unknown = _script("tests/data/robocode/a_accel_stop.json", "--backend", "cuda")
     assert unknown.returncode == 2 and unknown.stdout == ""
     assert unknown.stderr.strip() == "error: --backend must be one of torch, numba (got 'cuda')"

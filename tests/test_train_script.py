@@ -18,10 +18,16 @@ from omegaconf import OmegaConf
 
 from paltorch.config_store import register_configs
 from paltorch.training import run
+from tests.cli_runs import run_many
 
 ROOT = Path(__file__).resolve().parents[1]
 TRAIN = [sys.executable, str(ROOT / "scripts" / "train.py")]
 REPORT = [sys.executable, str(ROOT / "scripts" / "report.py")]
+
+
+# The end-of-run TensorBoard images and battle clip (tested in tests/metrics/test_tensorboard.py and
+# tests/test_replay_script.py) cost seconds per case; the runs here that check other things skip them.
+NO_PICTURES = ["logger.qtable_images=false", "logger.battle_clip=false"]
 
 
 def sh(cmd: list[str], timeout: float = 600) -> subprocess.CompletedProcess:
@@ -37,7 +43,7 @@ def paper24_sweep(tmp_path_factory) -> Path:
     """``-m +sweep=paper24 debug=fast`` with the joblib launcher (2 workers)."""
     root = tmp_path_factory.mktemp("multirun")
     out = sh([*TRAIN, "-m", "+sweep=paper24", "debug=fast", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2",
-              f"multirun_root={root}"], timeout=900)  # fmt: skip
+              *NO_PICTURES, f"multirun_root={root}"], timeout=900)  # fmt: skip
     assert out.returncode == 0, out.stderr[-3000:]
     return root / "paper24" / "seed0"
 
@@ -54,7 +60,7 @@ def test_paper24_sweep_writes_24_readable_case_folders(paper24_sweep):
 
 @pytest.mark.slow
 def test_experiment_paper_equals_the_sweep(paper24_sweep, tmp_path):
-    out = sh([*TRAIN, "experiment=paper", "debug=fast", f"output_root={tmp_path}"])
+    out = sh([*TRAIN, "experiment=paper", "debug=fast", *NO_PICTURES, f"output_root={tmp_path}"])
     assert out.returncode == 0, out.stderr[-3000:]
     batched = case_dirs(tmp_path / "paper" / "seed0")
     separate = case_dirs(paper24_sweep)
@@ -90,51 +96,50 @@ def test_single_run_and_tensorboard_files(tmp_path):
 @pytest.mark.parametrize("launcher", ["basic", "submitit_local"])
 def test_multirun(tmp_path, launcher):
     extra = ["hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10"] if launcher != "basic" else []
-    out = sh([*TRAIN, "-m", "debug=fast", "commander=FN,TS", "opponent=learning", f"multirun_root={tmp_path}", *extra])
+    out = sh([*TRAIN, "-m", "debug=fast", "commander=FN,TS", "opponent=learning", *NO_PICTURES, f"multirun_root={tmp_path}",
+              *extra])  # fmt: skip
     assert out.returncode == 0, out.stderr[-3000:]
     assert sorted(case_dirs(tmp_path)) == ["learning-C_FN-D_none-G_none", "learning-C_TS-D_none-G_none"]
 
 
-@pytest.mark.parametrize(
-    ("args", "message"),
-    [
-        (["commander=XX"], "error: commander=XX: allowed values are FN, FS, TN, TS, none"),
-        (["rounds=0"], "error: rounds is not a config key; did you mean experiment.rounds?"),
-        (["experiment.rounds=0"], "error: experiment.rounds must be an integer >= 1, got 0"),
-        (["experiment.epoch_rounds=9"], "error: experiment.epoch_rounds must be <= experiment.rounds (4), got 9"),
-        (["resume=/nonexistent/run"], "error: resume: '/nonexistent/run' is not a paltorch run folder"),
-        (["arena.backend=jax"], "error: arena.backend must be one of ['numba', 'torch', 'pymunk'], got 'jax'"),
-        (["arena.backend=numba", "arena.device=cuda"], "error: arena.device='cuda' but this torch has no CUDA"),
-        (["arena.device=gpu"], "error: arena.device must be a torch device such as 'cpu' or 'cuda', got 'gpu'"),
-        (["arena.dtype=float32"], "error: arena.backend=numba computes in float64 only"),
-        (["training.loop=jit"], "error: training.loop must be one of ['fused', 'torchrl'] or null, got 'jit'"),
-        (["arena.backend=torch", "training.loop=fused"], "error: training.loop=fused runs in the compiled engine only"),
-    ],
-)
-def test_bad_input_is_one_line(tmp_path, args, message):
-    out = sh([*TRAIN, "debug=fast", f"hydra.run.dir={tmp_path / 'run'}", *args])
+BAD_INPUT = [
+    (["commander=XX"], "error: commander=XX: allowed values are FN, FS, TN, TS, none"),
+    (["rounds=0"], "error: rounds is not a config key; did you mean experiment.rounds?"),
+    (["experiment.rounds=0"], "error: experiment.rounds must be an integer >= 1, got 0"),
+    (["experiment.epoch_rounds=9"], "error: experiment.epoch_rounds must be <= experiment.rounds (4), got 9"),
+    (["resume=/nonexistent/run"], "error: resume: '/nonexistent/run' is not a paltorch run folder"),
+    (["arena.backend=jax"], "error: arena.backend must be one of ['numba', 'torch', 'pymunk'], got 'jax'"),
+    (["arena.backend=numba", "arena.device=cuda"], "error: arena.device='cuda' but this torch has no CUDA"),
+    (["arena.device=gpu"], "error: arena.device must be a torch device such as 'cpu' or 'cuda', got 'gpu'"),
+    (["arena.dtype=float32"], "error: arena.backend=numba computes in float64 only"),
+    (["training.loop=jit"], "error: training.loop must be one of ['fused', 'torchrl'] or null, got 'jit'"),
+    (["arena.backend=torch", "training.loop=fused"], "error: training.loop=fused runs in the compiled engine only"),
+]
+
+
+@pytest.fixture(scope="module")
+def bad_input_runs(tmp_path_factory) -> list:
+    """``scripts/train.py debug=fast <args>`` for every BAD_INPUT, forked from one interpreter (tests/cli_runs.py)."""
+    root = tmp_path_factory.mktemp("bad_input")
+    argvs = [["debug=fast", f"hydra.run.dir={root / str(k) / 'run'}", *args] for k, (args, _) in enumerate(BAD_INPUT)]
+    return run_many("scripts/train.py", argvs, preload=("hydra", "paltorch.cli", "paltorch.config_store",
+                                                        "paltorch.training"))  # fmt: skip
+
+
+@pytest.mark.parametrize("k", range(len(BAD_INPUT)), ids=[" ".join(a) for a, _ in BAD_INPUT])
+def test_bad_input_is_one_line(bad_input_runs, k):
+    out, message = bad_input_runs[k], BAD_INPUT[k][1]
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(message), out.stderr
-    assert not (tmp_path / "run" / "metrics.npz").exists()
+    run_dir = Path(out.args[1].split("=", 1)[1])
+    assert not (run_dir / "metrics.npz").exists()
 
 
 def test_report_on_an_empty_folder_is_one_line(tmp_path):
     out = sh([*REPORT, str(tmp_path)])
     assert out.returncode == 2 and "Traceback" not in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1 and str(tmp_path) in out.stderr
-
-
-@pytest.mark.parametrize("experiment", ["study1", "study2", "future_work"])
-def test_every_experiment_runs_with_debug_fast(tmp_path, experiment):
-    register_configs()
-    GlobalHydra.instance().clear()
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose("config", overrides=[f"experiment={experiment}", "debug=fast", f"out_dir={tmp_path}",
-                                           "experiment.replications=1", "experiment.rounds=2", "logger.qtable_images=false"])  # fmt: skip
-    result = run(OmegaConf.to_object(cfg))
-    assert len(result.cases) == {"study1": 12, "study2": 12, "future_work": 16}[experiment]
-    assert len(case_dirs(tmp_path)) == len(result.cases)
 
 
 def _compose_run(out: Path, overrides: list[str]):
@@ -156,8 +161,8 @@ def _ed_curve(folder: Path) -> list[tuple[int, float]]:
 
 @pytest.mark.parametrize("experiment", ["single", "paper", "study1", "study2", "future_work"])
 def test_both_training_loops_give_the_same_numbers(tmp_path, experiment):
-    """``training.loop=fused`` and ``torchrl`` on every experiment (debug=fast): the same metrics.npz,
-    Q-tables and TensorBoard ed/team curves, bit for bit."""
+    """Every experiment runs with debug=fast and writes its cases; ``training.loop=fused`` and ``torchrl``
+    give the same metrics.npz, Q-tables and TensorBoard ed/team curves, bit for bit."""
     runs = {}
     for loop in ("fused", "torchrl"):
         runs[loop] = _compose_run(tmp_path / loop, [f"experiment={experiment}", f"training.loop={loop}"])
@@ -166,6 +171,7 @@ def test_both_training_loops_give_the_same_numbers(tmp_path, experiment):
     fused, torchrl = ({str(p.parent.relative_to(tmp_path / loop)): p.parent for p in (tmp_path / loop).rglob("case.json")}
                       for loop in ("fused", "torchrl"))  # fmt: skip
     assert sorted(fused) == sorted(torchrl) and len(fused) == len(runs["fused"].cases)
+    assert len(fused) == {"single": 1, "paper": 24, "study1": 12, "study2": 12, "future_work": 16}[experiment]
     for name, folder in fused.items():
         a, b = np.load(folder / "metrics.npz"), np.load(torchrl[name] / "metrics.npz")
         assert sorted(a.files) == sorted(b.files)

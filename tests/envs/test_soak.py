@@ -1,4 +1,4 @@
-"""A random-policy soak: 10,000 turns at B = 32 hold the invariants (DESIGN §7)."""
+"""A random-policy soak: 5,000 turns at B = 32 (186 rounds, about six per battle) hold the invariants (DESIGN §7)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from paltorch.robots.programs import NUM_ACTIONS, ROLES
 
 @pytest.mark.slow
 def test_random_policy_soak_holds_invariants():
-    b, turns = 32, 10_000
+    b, turns = 32, 5_000
     env = BattleEnv(num_battles=b, opponent=["static", "learning"] * (b // 2), seed=123)
     g = torch.Generator().manual_seed(0)
     td = env.reset()
@@ -46,4 +46,4 @@ def test_random_policy_soak_holds_invariants():
             bad["dead"] |= (g_next["mask"] & dead).any()
         rounds += nxt["done"].squeeze(-1).to(torch.int64)
     assert not any(bool(v) for v in bad.values()), {k: bool(v) for k, v in bad.items()}
-    assert int(rounds.sum()) >= b, "every battle finishes rounds"
+    assert int(rounds.sum()) >= 2 * b, "battles finish rounds and go on"

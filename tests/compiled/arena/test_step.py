@@ -47,20 +47,24 @@ TOLERANCE = 1e-9
 # --- comparison -----------------------------------------------------------------------------------
 
 
-def _battle_differences(a, b, i: int) -> dict[str, float]:
-    """Fields of battle ``i`` that differ between two states / event sets (floats beyond TOLERANCE)."""
-    out = {}
+def _differences(a, b) -> list[dict[str, float]]:
+    """Per battle, the fields that differ between two states / event sets (floats: the largest
+    difference, where beyond TOLERANCE; NaN equals NaN; other dtypes: inf). One pass over the fields
+    for the whole batch."""
+    worst = {}  # field -> [B] float64
     for f in fields(a):
-        x, y = getattr(a, f.name)[i], getattr(b, f.name)[i]
+        x, y = getattr(a, f.name), getattr(b, f.name)
         if x.is_floating_point():
             same = (x == y) | (torch.isnan(x) & torch.isnan(y))
-            d = torch.where(same, 0.0, torch.nan_to_num((x - y).abs(), nan=math.inf))
-            worst = float(d.max()) if d.numel() else 0.0
-            if worst > TOLERANCE:
-                out[f.name] = worst
-        elif not torch.equal(x, y):
-            out[f.name] = math.inf
-    return out
+            d = torch.where(same, 0.0, torch.nan_to_num((x - y).abs(), nan=math.inf)).to(torch.float64)
+            bad = d.reshape(d.shape[0], -1).amax(1) if d[0].numel() else torch.zeros(d.shape[0], dtype=torch.float64)
+            worst[f.name] = torch.where(bad > TOLERANCE, bad, 0.0)
+        else:
+            ne = (x != y).reshape(x.shape[0], -1).any(1) if x[0].numel() else torch.zeros(x.shape[0], dtype=torch.bool)
+            worst[f.name] = torch.where(ne, math.inf, 0.0)
+    names = list(worst)
+    table = torch.stack([worst[k] for k in names], 1).tolist()  # [B, F]
+    return [{k: v for k, v in zip(names, row, strict=True) if v > 0} for row in table]
 
 
 def _order_sensitive(s: ArenaState, t: ArenaState, e: TurnEvents, i: int) -> str | None:
@@ -174,34 +178,40 @@ def compare_turn(s: ArenaState, c: Commands, tally: Tally) -> tuple[ArenaState, 
     """One turn of every battle in both engines; returns the torch state and the failures."""
     t, e = step(s, c, validate=False)
     got_s, got_e = step_state(s, c)
-    failures = []
+    compared = []
     for i in range(s.num_battles):
         why = _order_sensitive(s, t, e, i)
         if why is not None:
             tally.excluded[why] = tally.excluded.get(why, 0) + 1
             continue
-        tally.stale_scans += _exact_scans_for_stale_boxes(s, t, e, got_e, i)
-        d = {**_battle_differences(t, got_s, i), **{"ev." + k: v for k, v in _battle_differences(e, got_e, i).items()}}
+        tally.stale_scans += _exact_scans_for_stale_boxes(s, t, e, got_e, i)  # fixes e[i] only
+        compared.append(i)
+    state_diffs, event_diffs = _differences(t, got_s), _differences(e, got_e)
+    failures = []
+    for i in compared:
+        d = {**state_diffs[i], **{"ev." + k: v for k, v in event_diffs[i].items()}}
         if d:
             failures.append(f"battle {i} turn {int(s.time[i]) + 1} round {int(s.round[i])}: {d}")
         tally.count(e, i)
     return t, failures
 
 
-def _random_battles(num_battles: int, seed: int, turns: int, teams=None, width: int = 800, height: int = 600):
-    """Torch states of random play (rounds restarted as they end) and the commands of each turn."""
+def _compare_random_battles(tally: Tally, num_battles: int, seed: int, turns: int, teams=None, width: int = 800,
+                            height: int = 600) -> list[str]:  # fmt: skip
+    """``compare_turn`` along random play in the torch engine (a new round every 50 turns); the failures."""
     kw = {} if teams is None else {"teams": teams}
     arena = Arena(ArenaConfig(num_battles=num_battles, seed=seed, width=width, height=height, **kw))
     state = arena.reset()
     pool = random_commands(
         num_battles, arena.config.num_robots, torch.Generator().manual_seed(seed), "cpu", torch.float64
     )
+    failures = []
     for turn in range(turns):
-        c = pool[turn % len(pool)]
-        yield state, c
-        state, _ = step(state, c, validate=False)
+        state, bad = compare_turn(state, pool[turn % len(pool)], tally)
+        failures += bad
         if turn % 50 == 49:
             state = arena.next_round(state)
+    return failures
 
 
 def test_random_battles_agree_turn_by_turn():
@@ -209,9 +219,7 @@ def test_random_battles_agree_turn_by_turn():
     tally, failures = Tally(), []
     for kw in (dict(num_battles=12, seed=1, turns=300), dict(num_battles=8, seed=2, turns=250, teams=list(range(10)),
                                                                 width=400, height=400)):  # fmt: skip
-        for s, c in _random_battles(**kw):
-            _, bad = compare_turn(s, c, tally)
-            failures += bad
+        failures += _compare_random_battles(tally, **kw)
     assert not failures, f"{len(failures)} battle-turns differ; first: {failures[:3]}"
     total = tally.compared + sum(tally.excluded.values())
     assert tally.compared > 0.8 * total, (tally.compared, tally.excluded)
