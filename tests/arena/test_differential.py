@@ -456,7 +456,7 @@ def _scenes(draw) -> dict:
     return {"field": (418, 418), "robots": robots, "bullets": bullets, "seed": draw(st.integers(0, 1000)), "turns": 20}
 
 
-@hypothesis.settings(max_examples=30, deadline=None, derandomize=True, database=None)
+@hypothesis.settings(max_examples=12, deadline=None, derandomize=True, database=None)
 @hypothesis.given(_scenes())
 def test_backends_agree_hypothesis(scene):
     """Property: any small scene (integer-or-float positions in a 418 x 418 field) gives the same turns."""

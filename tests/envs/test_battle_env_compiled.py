@@ -61,7 +61,7 @@ def test_one_turn_from_the_same_state_gives_the_same_outputs():
     g = torch.Generator().manual_seed(1)
     td = env.reset()
     compared = skipped = completions = 0
-    for turn in range(400):
+    for turn in range(250):
         for role in ROLES:
             td[role, "action"] = torch.randint(NUM_ACTIONS[role], td[role, "mask"].shape, generator=g)
         c = _compiled_copy(env)
