@@ -13,7 +13,7 @@ from scripts.bench import random_commands
 def test_random_play_1000_turns_b64():
     """The torch engine, past the first round ends (turn 805 with this seed) and restarts; the compiled
     engine plays random battles against it turn by turn (``tests/compiled/arena/test_step.py``) and
-    10,000 env turns in ``tests/envs/test_soak.py``."""
+    5,000 env turns in ``tests/envs/test_soak.py``."""
     b, turns = 64, 1_000
     arena = Arena(ArenaConfig(num_battles=b, seed=7))
     state = arena.reset()
