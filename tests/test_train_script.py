@@ -118,21 +118,23 @@ BAD_INPUT = [
 
 
 @pytest.fixture(scope="module")
-def bad_input_runs(tmp_path_factory) -> list:
-    """``scripts/train.py debug=fast <args>`` for every BAD_INPUT, forked from one interpreter (tests/cli_runs.py)."""
+def bad_input_runs(tmp_path_factory) -> list[tuple]:
+    """``scripts/train.py debug=fast <args>`` for every BAD_INPUT, forked from one interpreter (tests/cli_runs.py):
+    (the run, its hydra.run.dir) per case."""
     root = tmp_path_factory.mktemp("bad_input")
-    argvs = [["debug=fast", f"hydra.run.dir={root / str(k) / 'run'}", *args] for k, (args, _) in enumerate(BAD_INPUT)]
-    return run_many("scripts/train.py", argvs, preload=("hydra", "paltorch.cli", "paltorch.config_store",
+    run_dirs = [root / str(k) / "run" for k in range(len(BAD_INPUT))]
+    argvs = [["debug=fast", f"hydra.run.dir={d}", *args] for d, (args, _) in zip(run_dirs, BAD_INPUT, strict=True)]
+    runs = run_many("scripts/train.py", argvs, preload=("hydra", "paltorch.cli", "paltorch.config_store",
                                                         "paltorch.training"))  # fmt: skip
+    return list(zip(runs, run_dirs, strict=True))
 
 
 @pytest.mark.parametrize("k", range(len(BAD_INPUT)), ids=[" ".join(a) for a, _ in BAD_INPUT])
 def test_bad_input_is_one_line(bad_input_runs, k):
-    out, message = bad_input_runs[k], BAD_INPUT[k][1]
+    (out, run_dir), message = bad_input_runs[k], BAD_INPUT[k][1]
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(message), out.stderr
-    run_dir = Path(out.args[1].split("=", 1)[1])
     assert not (run_dir / "metrics.npz").exists()
 
 
