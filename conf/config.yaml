@@ -19,7 +19,7 @@ defaults:
 seed: 0                   # seed of every random stream (start positions, programs, exploration)
 threads: null             # threads of torch and of the compiled engine (null: torch's default; joblib workers use 1)
 resume: false             # true: continue the run in hydra.run.dir; or a run folder to continue
-run_name: ${opponent.name}-C_${commander.name}-D_${driver.name}-G_${gunner.name}  # folder name of the run
+run_name: ${case_name:}   # folder name of the run: the case's name, e.g. static-C_FN-D_none-G_none
 out_dir: ${hydra:runtime.output_dir}  # where results go (Hydra's output folder)
 output_root: outputs      # parent of single runs and experiments: <output_root>/<run_name>/seed<seed>
 multirun_root: multirun   # parent of multirun sweeps

@@ -15,6 +15,7 @@ import torch
 
 from paltorch.arena.rng import hash_words
 from paltorch.config import STUDY_OF_OPPONENT, CaseSettings
+from paltorch.pal.models import resolve_spec, robot_labels
 from paltorch.pal.personality import ROLES
 
 
@@ -47,18 +48,37 @@ class CaseBatch:
         """``B`` opponent kinds."""
         return [c.opponent for c in self.cases for _ in range(self.replications)]
 
-    def personalities(self) -> dict[str, list[str]]:
-        """role -> ``B`` personalities of team 0."""
-        return {role: [getattr(c, role) for c in self.cases for _ in range(self.replications)] for role in ROLES}
+    def personalities(self, team: int = 0) -> dict[str, list]:
+        """role -> ``B`` personality specs of ``team`` (0: the PAL team; 1: the opponent, used by a
+        learning one)."""
+        return {role: [c.specs(team)[role] for c in self.cases for _ in range(self.replications)] for role in ROLES}
 
 
-def case_info(case: CaseSettings) -> dict:
-    """The case's identity, as written to ``case.json``."""
-    return {
+def case_info(case: CaseSettings, robots_per_team: int = 5, catalog=None, tallies=None) -> dict:
+    """The case's identity, as written to ``case.json``: its name, opponent, the label of each role
+    of the PAL team, and ``teams``: every robot's personality (label and vector ``A``) per role, for
+    both teams (the static opponent is scripted: no agents). ``tallies``: the information model."""
+    teams = []
+    for team in (0, 1):
+        if team == 1 and case.opponent == "static":
+            teams.append({"program": "sampleteam.MyFirstTeam", "agents": None})
+            continue
+        roles = {}
+        for role, spec in case.specs(team).items():
+            vectors = resolve_spec(role, spec, robots_per_team, catalog)
+            labels = robot_labels(spec, robots_per_team)
+            roles[role] = [{"personality": n, "A": list(v)} for n, v in zip(labels, vectors, strict=True)]
+        teams.append({"program": "pal", "agents": roles})
+    info = {
         "name": case.name,
         "opponent": case.opponent,
-        **{role: getattr(case, role) for role in ROLES},
+        **{role: case.label(role) for role in ROLES},
+        "opponent_personalities": {role: case.label(f"opponent_{role}") for role in ROLES},
         "study": STUDY_OF_OPPONENT[case.opponent],
         "varied_role": case.varied_role,
         "table6_case": case.table6_case,
+        "teams": teams,
     }
+    if tallies is not None:
+        info["tallies"] = {role: [list(row) for row in rows] for role, rows in tallies.items()}
+    return info

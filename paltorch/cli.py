@@ -14,12 +14,18 @@ from pathlib import Path
 from paltorch.config import TrainConfig
 
 GROUPS = ("arena", "commander", "driver", "gunner", "opponent", "learner", "tactics", "experiment", "logger",
-          "case", "debug", "sweep")  # fmt: skip
+          "case", "debug", "sweep", "tallies")  # fmt: skip
+
+
+ROLE_GROUPS = ("commander", "driver", "gunner")  # each also offers every conf/personality file (config_store)
 
 
 def group_options(conf_dir: Path, group: str) -> list[str]:
-    """The option names of a config group (its yaml files)."""
-    return sorted(p.stem for p in (Path(conf_dir) / group).glob("*.yaml"))
+    """The option names of a config group (its yaml files; a role group's include the personalities')."""
+    names = {p.stem for p in (Path(conf_dir) / group).glob("*.yaml")}
+    if group in ROLE_GROUPS:
+        names |= {p.stem for p in (Path(conf_dir) / "personality").glob("*.yaml")}
+    return sorted(names)
 
 
 def _nested_keys(cls: type, prefix: str = "") -> dict[str, str]:

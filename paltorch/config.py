@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import typing
+import zlib
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -24,7 +25,16 @@ from paltorch.arena.constants import (
 )
 from paltorch.loops import check_loop
 from paltorch.metrics.energy_derivative import EPOCH_ROUNDS
-from paltorch.pal.personality import ADJUSTMENTS, PERSONALITIES, ROLES
+from paltorch.pal.models import (
+    ModelError,
+    check_catalog,
+    check_tallies,
+    paper_catalog,
+    resolve_spec,
+    role_spec,
+    spec_label,
+)
+from paltorch.pal.personality import ADJUSTMENTS, ROLES, TALLIES
 from paltorch.robots.tactics import Tactics
 
 OPPONENTS = ("static", "learning")  # Study I: MyFirstTeam; Study II: the same PAL learner, personality none
@@ -56,17 +66,44 @@ class ArenaSettings:
 
 
 @dataclass
-class PersonalitySettings:
-    """One role's personality (``conf/personality``, wrapped by ``conf/commander|driver|gunner``)."""
+class RoleSettings:
+    """One role's personality in the PAL team (``conf/commander|driver|gunner``, each wrapping a
+    ``conf/personality`` file): ``robots`` when given, else the vector ``A``, else the named one."""
 
-    name: str = "none"  # none, TS, TN, FS or FN
+    name: str = "none"  # a personality of the catalog (``personalities``): none, TS, TN, FS, FN or the user's
+    A: list[float] | None = None  # preference vector (A_S, A_N, A_T, A_F), entries >= 0; the file of ``name`` sets it
+    robots: list[Any] | None = None  # one personality (name or vector) per robot, robot 0 the leader; null: all ``A``
+
+
+PersonalitySettings = RoleSettings  # the name of this schema before per-robot teams
 
 
 @dataclass
 class OpponentSettings:
-    """The team the PAL team fights (``conf/opponent``)."""
+    """The team the PAL team fights (``conf/opponent``), and the personalities of a learning one."""
 
-    name: str = "static"  # static (MyFirstTeam) or learning (PAL learner, personality none)
+    name: str = "static"  # static (MyFirstTeam) or learning (PAL learner)
+    commander: Any = "none"  # learning only: a personality, a vector or one per robot (as ``commander.robots``)
+    driver: Any = "none"
+    gunner: Any = "none"
+
+
+def _paper_tallies() -> dict[str, list[list[float]]]:
+    return {role: [[float(x) for x in row] for row in rows] for role, rows in TALLIES.items()}
+
+
+@dataclass
+class TalliesSettings:
+    """The information model (``conf/tallies``): the S/N/T/F activations of each role's actions,
+    one row ``[S, N, T, F]`` per action (Tables 3-5 for ``paper``)."""
+
+    name: str = "paper"  # a label for the run's records
+    commander: list[list[float]] = field(default_factory=lambda: _paper_tallies()["commander"])  # 4 actions
+    driver: list[list[float]] = field(default_factory=lambda: _paper_tallies()["driver"])  # 5 actions
+    gunner: list[list[float]] = field(default_factory=lambda: _paper_tallies()["gunner"])  # 4 actions
+
+    def rows(self) -> dict[str, list[list[float]]]:
+        return {role: getattr(self, role) for role in ROLES}
 
 
 @dataclass
@@ -92,30 +129,61 @@ def _tactics_settings() -> type:
 TacticsSettings = _tactics_settings()
 
 
+OPPONENT_ROLES = tuple(f"opponent_{role}" for role in ROLES)  # CaseSettings fields of the opponent's roles
+MAX_NAME_LENGTH = 120  # a longer case name is shortened to a hash (the full composition is in case.json)
+
+
 @dataclass
 class CaseSettings:
-    """One case of a study: the opponent and the personality of each role of the PAL team."""
+    """One case of a study: the opponent and the personality specs of each role of both teams.
+
+    A spec is a personality name, a vector ``[A_S, A_N, A_T, A_F]`` or a list of one of these per
+    robot (``paltorch.pal.models``). ``opponent_*`` are the learning opponent's (``none``: the paper's).
+    """
 
     opponent: str = "static"  # static or learning
-    commander: str = "none"  # personality of the commanders
-    driver: str = "none"  # personality of the drivers
-    gunner: str = "none"  # personality of the gunners
+    commander: Any = "none"  # personality of the commanders
+    driver: Any = "none"  # personality of the drivers
+    gunner: Any = "none"  # personality of the gunners
+    opponent_commander: Any = "none"  # the learning opponent's commanders
+    opponent_driver: Any = "none"
+    opponent_gunner: Any = "none"
+
+    def label(self, role: str) -> str:
+        """The label of a role's spec (``role``: ``commander`` or ``opponent_commander`` etc.)."""
+        return spec_label(getattr(self, role))
 
     @property
     def name(self) -> str:
-        """Readable folder name, e.g. ``static-C_FN-D_none-G_none``."""
-        return f"{self.opponent}-C_{self.commander}-D_{self.driver}-G_{self.gunner}"
+        """Readable folder name, e.g. ``static-C_FN-D_none-G_none``; with a learning opponent that has
+        personalities, its team after ``-vs-`` (``learning-C_none-D_none-G_none-vs-C_TS-D_none-G_none``);
+        a name longer than ``MAX_NAME_LENGTH`` becomes ``<opponent>-<hash>``."""
+        team = "-".join(f"{role[0].upper()}_{self.label(role)}" for role in ROLES)
+        name = f"{self.opponent}-{team}"
+        if any(self.label(role) != "none" for role in OPPONENT_ROLES):
+            name += "-vs-" + "-".join(f"{role[9].upper()}_{self.label(role)}" for role in OPPONENT_ROLES)
+        if len(name) > MAX_NAME_LENGTH:
+            name = f"{self.opponent}-{zlib.crc32(name.encode()):08x}"
+        return name
 
     @property
     def varied_role(self) -> str | None:
-        """The one role with a personality, or None (no personality, or several)."""
-        varied = [role for role in ROLES if getattr(self, role) != "none"]
+        """The one role with a personality, or None (no personality, or several, or an opponent's)."""
+        if any(self.label(role) != "none" for role in OPPONENT_ROLES):
+            return None
+        varied = [role for role in ROLES if self.label(role) != "none"]
         return varied[0] if len(varied) == 1 else None
 
     @property
     def table6_case(self) -> int | None:
         """The paper's case number (Table 6), or None for a case the paper did not run."""
-        return PAPER_CASES.get((self.opponent, self.varied_role, getattr(self, self.varied_role or "commander")))
+        role = self.varied_role
+        spec = getattr(self, role or "commander")
+        return PAPER_CASES.get((self.opponent, role, spec)) if isinstance(spec, str) else None
+
+    def specs(self, team: int) -> dict[str, Any]:
+        """role -> the spec of team 0 (the PAL team) or team 1 (the opponent)."""
+        return {role: getattr(self, role if team == 0 else f"opponent_{role}") for role in ROLES}
 
 
 # Table 6 (paper/pal2014.yaml `cases`): (opponent, varied role, personality) -> case number.
@@ -161,10 +229,12 @@ class TrainConfig:
     """A whole run (``conf/config.yaml``)."""
 
     arena: ArenaSettings = field(default_factory=ArenaSettings)
-    commander: PersonalitySettings = field(default_factory=PersonalitySettings)
-    driver: PersonalitySettings = field(default_factory=PersonalitySettings)
-    gunner: PersonalitySettings = field(default_factory=PersonalitySettings)
+    commander: RoleSettings = field(default_factory=RoleSettings)
+    driver: RoleSettings = field(default_factory=RoleSettings)
+    gunner: RoleSettings = field(default_factory=RoleSettings)
     opponent: OpponentSettings = field(default_factory=OpponentSettings)
+    tallies: TalliesSettings = field(default_factory=TalliesSettings)
+    personalities: dict[str, list[float]] = field(default_factory=lambda: {k: list(v) for k, v in paper_catalog().items()})  # the named ones (conf/personality)
     learner: LearnerSettings = field(default_factory=LearnerSettings)
     training: TrainingSettings = field(default_factory=TrainingSettings)
     tactics: TacticsSettings = field(default_factory=TacticsSettings)  # type: ignore[valid-type]
@@ -180,9 +250,28 @@ class TrainConfig:
 
     def cases(self) -> list[CaseSettings]:
         """The cases of the run, in batch order."""
-        if self.experiment.cases:
-            return list(self.experiment.cases)
-        return [CaseSettings(self.opponent.name, self.commander.name, self.driver.name, self.gunner.name)]
+        return list(self.experiment.cases) if self.experiment.cases else [self.single_case()]
+
+    def single_case(self) -> CaseSettings:
+        """The case composed from ``opponent``, ``commander``, ``driver`` and ``gunner``."""
+        catalog = self.catalog()
+        roles = {role: role_spec(n.name, n.A, n.robots, catalog) for role in ROLES for n in [getattr(self, role)]}
+        opponent = {f"opponent_{role}": _plain(getattr(self.opponent, role)) for role in ROLES}
+        return CaseSettings(self.opponent.name, **roles, **opponent)
+
+    def catalog(self) -> dict[str, tuple[float, ...]]:
+        """The named personalities (``personalities``), checked."""
+        try:
+            return check_catalog("personalities", self.personalities)
+        except ModelError as exc:
+            raise ConfigError(str(exc)) from None
+
+    def tally_rows(self) -> dict[str, tuple[tuple[float, ...], ...]]:
+        """The information model (``tallies``), checked."""
+        try:
+            return check_tallies("tallies", self.tallies.rows())
+        except ModelError as exc:
+            raise ConfigError(str(exc)) from None
 
     @classmethod
     def from_dict(cls, values: dict) -> TrainConfig:
@@ -209,6 +298,13 @@ def _build(cls: type, values, prefix: str):
     return cls(**kwargs)
 
 
+def _plain(value):
+    """Lists for tuples (a spec as it would come from a config file)."""
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
 def _integer(key: str, value, low: int) -> None:
     if isinstance(value, bool) or not isinstance(value, int) or value < low:
         raise ConfigError(f"{key} must be an integer >= {low}, got {value!r}")
@@ -222,6 +318,21 @@ def _choice(key: str, value, allowed) -> None:
 def _unit(key: str, value) -> None:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
         raise ConfigError(f"{key} must be a number in [0, 1], got {value!r}")
+
+
+def _model(key: str, spec, robots: int, catalog, vector: bool = False) -> None:
+    """A personality spec (``vector``: a preference vector or None), or ``ConfigError`` naming ``key``."""
+    if spec is None and vector:
+        return
+    try:
+        if vector:
+            from paltorch.pal.models import check_vector
+
+            check_vector(key, spec)
+        else:
+            resolve_spec(key, spec, robots, catalog)
+    except ModelError as exc:
+        raise ConfigError(str(exc)) from None
 
 
 def validate(cfg: TrainConfig) -> TrainConfig:
@@ -259,9 +370,26 @@ def validate(cfg: TrainConfig) -> TrainConfig:
         check_loop(cfg.training.loop, a.backend or default_backend(a.device))
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
+    catalog = cfg.catalog()
+    cfg.tally_rows()
+    r = a.robots_per_team
     for role in ROLES:
-        _choice(role, getattr(cfg, role).name, PERSONALITIES)
+        node = getattr(cfg, role)
+        _choice(role, node.name, catalog)
+        _model(f"{role}.A", node.A, r, catalog, vector=True)
+        if node.robots is not None:
+            if isinstance(node.robots, str) or not isinstance(node.robots, (list, tuple)):
+                raise ConfigError(f"{role}.robots must list one personality per robot ({r}), got {node.robots!r}")
+            _model(f"{role}.robots", node.robots, r, catalog)
     _choice("opponent", cfg.opponent.name, OPPONENTS)
+    for role in ROLES:
+        spec = getattr(cfg.opponent, role)
+        _model(f"opponent.{role}", spec, r, catalog)
+        if cfg.opponent.name == "static" and spec_label(spec) != "none":
+            raise ConfigError(
+                f"opponent.{role}={spec_label(spec)}: the static opponent (MyFirstTeam) is scripted and has no "
+                "agents to give a personality; use opponent=learning"
+            )
     for key in ("alpha", "gamma", "epsilon"):
         _unit(f"learner.{key}", getattr(cfg.learner, key))
     _choice("learner.reward_adjustment", cfg.learner.reward_adjustment, ADJUSTMENTS)
@@ -277,17 +405,27 @@ def validate(cfg: TrainConfig) -> TrainConfig:
     if e.epoch_rounds > e.rounds:
         raise ConfigError(f"experiment.epoch_rounds must be <= experiment.rounds ({e.rounds}), got {e.epoch_rounds}")
     if e.cases:
-        for role in ROLES:
-            if getattr(cfg, role).name != "none":
+        single = cfg.single_case()
+        for role in (*ROLES, *OPPONENT_ROLES):
+            if single.label(role) != "none":
+                key = role.replace("opponent_", "opponent.")
                 raise ConfigError(
-                    f"{role}={getattr(cfg, role).name} has no effect with experiment={e.name}: its cases set the "
+                    f"{key}={single.label(role)} has no effect with experiment={e.name}: its cases set the "
                     "personalities (edit experiment.cases, or use a single case)"
                 )
     names = set()
     for i, case in enumerate(cfg.cases()):
-        _choice(f"experiment.cases[{i}].opponent", case.opponent, OPPONENTS)
-        for role in ROLES:
-            _choice(f"experiment.cases[{i}].{role}", getattr(case, role), PERSONALITIES)
+        key = f"experiment.cases[{i}]" if e.cases else None
+        if key is not None:
+            _choice(f"{key}.opponent", case.opponent, OPPONENTS)
+            for role in (*ROLES, *OPPONENT_ROLES):
+                _model(f"{key}.{role}", getattr(case, role), r, catalog)
+            for role in OPPONENT_ROLES:
+                if case.opponent == "static" and case.label(role) != "none":
+                    raise ConfigError(
+                        f"{key}.{role}={case.label(role)}: the static opponent (MyFirstTeam) is scripted and has "
+                        "no agents to give a personality; use opponent: learning"
+                    )
         if case.name in names:
             raise ConfigError(f"experiment.cases[{i}] repeats the case {case.name!r}; each case must appear once")
         names.add(case.name)

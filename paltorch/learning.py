@@ -17,7 +17,8 @@ from torchrl.envs import TransformedEnv
 from paltorch.envs import BattleEnv
 from paltorch.loops import check_loop
 from paltorch.metrics.energy_derivative import team_ed
-from paltorch.pal.personality import ROLES, check_adjustment, check_personality
+from paltorch.pal.models import check_catalog, is_vector
+from paltorch.pal.personality import ROLES, check_adjustment
 from paltorch.pal.qtable import EpsilonGreedyPolicy, QTables, TabularQLearner
 from paltorch.pal.transforms import PersonalityReward
 
@@ -35,41 +36,57 @@ class LearnResult:
 def build(
     num_battles: int,
     opponent: str | Sequence[str] = "static",
-    personality: dict[str, str] | dict[str, Sequence[str]] | None = None,
+    personality: dict | None = None,
     alpha: float = 0.1,
     gamma: float = 0.9,
     epsilon: float = 0.1,
     seed: int = 0,
     reward_adjustment: str = "scale",
+    opponent_personality: dict | None = None,
+    tallies: dict | None = None,
+    personalities: dict | None = None,
     **env_kwargs,
 ) -> tuple[TransformedEnv, EpsilonGreedyPolicy, TabularQLearner]:
     """The env (with the personality transform), the policy and the learner of one or more cases.
 
-    ``personality``: role -> personality of team 0, one name for all battles or one per battle
-    (default ``none``); team 1 is always ``none``. ``reward_adjustment``: Eq. 3 on negative base
-    rewards (``PersonalityReward``; ``scale`` is the paper's). ``env_kwargs`` go to ``BattleEnv``
-    (e.g. ``battle_ids``, ``tactics``, ``max_round_turns``).
+    ``personality``: role -> team 0's personality spec (``paltorch.pal.models``: a name, a vector
+    ``[A_S, A_N, A_T, A_F]`` or a list of one per robot), the same for every battle, or a list of
+    ``B`` specs (one per battle); default ``none``. ``opponent_personality``: the same for team 1
+    (a learning opponent's agents; default ``none``). ``tallies``: role -> one ``[S, N, T, F]`` row
+    per action (default: Tables 3-5). ``personalities``: the named personalities (default: the
+    paper's five). ``reward_adjustment``: Eq. 3 on negative base rewards (``PersonalityReward``;
+    ``scale`` is the paper's). ``env_kwargs`` go to ``BattleEnv`` (e.g. ``battle_ids``, ``tactics``,
+    ``max_round_turns``, ``robots_per_team``).
     """
     check_adjustment("reward_adjustment", reward_adjustment)
-    personality = dict(personality or {})
-    for role in personality:
-        if role not in ROLES:
-            raise ValueError(f"personality keys must be roles {list(ROLES)}, got {role!r}")
-    names = {}
-    for role in ROLES:
-        value = personality.get(role, "none")
-        names[role] = [value] * num_battles if isinstance(value, str) else list(value)
-        if len(names[role]) != num_battles:
-            raise ValueError(f"personality[{role!r}] must have {num_battles} entries, got {len(names[role])}")
-        for name in set(names[role]):
-            check_personality(role, name)
+    teams = [_per_battle(personality, num_battles, "personality"),
+             _per_battle(opponent_personality, num_battles, "opponent_personality")]  # fmt: skip
     base = BattleEnv(num_battles=num_battles, opponent=opponent, seed=seed, **env_kwargs)
-    table = {role: [[name, "none"] for name in names[role]] for role in ROLES}
-    env = TransformedEnv(base, PersonalityReward(table, dtype=base.float_dtype, adjustment=reward_adjustment))
+    table = {role: [[teams[0][role][b], teams[1][role][b]] for b in range(num_battles)] for role in ROLES}
+    transform = PersonalityReward(
+        table, dtype=base.float_dtype, adjustment=reward_adjustment, robots_per_team=base.robots_per_team,
+        tallies=tallies, catalog=None if personalities is None else check_catalog("personalities", personalities),
+    )  # fmt: skip
+    env = TransformedEnv(base, transform)
     tables = QTables(num_battles, 2, base.robots_per_team, dtype=base.float_dtype, device=base.device)
     policy = EpsilonGreedyPolicy(tables, epsilon, seed=seed, battle_ids=base.battle_ids)
     learner = TabularQLearner(tables, alpha=alpha, gamma=gamma)
     return env, policy, learner
+
+
+def _per_battle(personality: dict | None, num_battles: int, key: str) -> dict[str, list]:
+    """role -> ``B`` specs from ``build``'s form (one spec for all battles, or one per battle)."""
+    personality = dict(personality or {})
+    for role in personality:
+        if role not in ROLES:
+            raise ValueError(f"{key} keys must be roles {list(ROLES)}, got {role!r}")
+    out = {}
+    for role in ROLES:
+        value = personality.get(role, "none")
+        out[role] = [value] * num_battles if isinstance(value, str) or is_vector(value) else list(value)
+        if len(out[role]) != num_battles:
+            raise ValueError(f"{key}[{role!r}] must have {num_battles} entries (one per battle), got {len(out[role])}")
+    return out
 
 
 def learn(

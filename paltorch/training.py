@@ -39,6 +39,7 @@ from paltorch.outputs import (
     write_case,
     write_json,
 )
+from paltorch.pal.models import resolve_spec, robot_labels
 from paltorch.pal.personality import ROLES
 from paltorch.replay import CLIP_FPS, battle_clips
 from paltorch.robots.tactics import Tactics
@@ -101,6 +102,24 @@ def _comparable(cfg: TrainConfig) -> dict:
     for key in ("resume", "out_dir", "threads", "logger", "run_name", "output_root", "multirun_root"):
         d.pop(key)
     return d
+
+
+def _composition(d: dict) -> dict:
+    """A comparable config (``_comparable``'s, or a stored one with the defaults filled in) with its
+    agent models resolved: every case's per-robot vectors and the tallies, whichever way the config
+    spelled them (a name, ``A`` or ``robots``; the form of older runs included)."""
+    cfg = TrainConfig.from_dict(d)
+    r = cfg.arena.robots_per_team
+    catalog = cfg.catalog()
+    out = {k: v for k, v in d.items() if k not in (*ROLES, "opponent", "personalities", "tallies")}
+    out["experiment"] = {k: v for k, v in d["experiment"].items() if k != "cases"}
+    for i, case in enumerate(cfg.cases()):
+        out[f"case{i}"] = {"opponent": case.opponent, **{
+            f"{'' if t == 0 else 'opponent_'}{role}": resolve_spec(role, spec, r, catalog)
+            for t in (0, 1) for role, spec in case.specs(t).items()
+        }}  # fmt: skip
+    out["tallies"] = cfg.tally_rows()
+    return out
 
 
 def _with_defaults(stored: dict, defaults: dict) -> dict:
@@ -183,11 +202,13 @@ def run(cfg: TrainConfig) -> RunResult:
     batch = CaseBatch(cfg.cases(), e.replications)
     if resuming:
         state = load_checkpoint(run_dir)
-        stored = _with_defaults(state["config"], _comparable(TrainConfig()))
-        if _comparable(cfg) != stored:
-            diff = _first_difference(_comparable(cfg), stored)
+        stored = _composition(_with_defaults(state["config"], _comparable(TrainConfig())))
+        now = _composition(_comparable(cfg))
+        if now != stored:
+            diff = _first_difference(now, stored)
             raise ConfigError(f"resume: the run in {str(run_dir)!r} has a different config ({diff})")
         env, policy, learner, td, rec = (state[k] for k in ("env", "policy", "learner", "td", "recorder"))
+        env.transform.per_robot(env.base_env.robots_per_team)  # a checkpoint of per-team factors
         logged, turns_before = state["logged_rounds"], state["turns"]
         if read_status(run_dir).get("status") == "finished":
             return _summaries(run_dir, batch, rec, cfg, 0, 0.0, True)
@@ -195,9 +216,10 @@ def run(cfg: TrainConfig) -> RunResult:
         run_dir.mkdir(parents=True, exist_ok=True)
         a = cfg.arena
         env, policy, learner = build(
-            batch.num_battles, batch.opponents(), batch.personalities(),
+            batch.num_battles, batch.opponents(), batch.personalities(0),
             alpha=cfg.learner.alpha, gamma=cfg.learner.gamma, epsilon=cfg.learner.epsilon, seed=cfg.seed,
-            reward_adjustment=cfg.learner.reward_adjustment,
+            reward_adjustment=cfg.learner.reward_adjustment, opponent_personality=batch.personalities(1),
+            tallies=cfg.tally_rows(), personalities=cfg.catalog(),
             tactics=Tactics(**dataclasses.asdict(cfg.tactics)), battle_ids=batch.battle_ids(),
             robots_per_team=a.robots_per_team, width=a.width, height=a.height, gun_cooling_rate=a.gun_cooling_rate,
             inactivity_time=a.inactivity_time, round_tail_turns=a.round_tail_turns, max_round_turns=a.max_round_turns,
@@ -209,7 +231,8 @@ def run(cfg: TrainConfig) -> RunResult:
     writers = []
     if cfg.logger.tensorboard:
         writers = [
-            CaseWriter(_case_dir(run_dir, batch, c), e.epoch_rounds, logged[i]) for i, c in enumerate(batch.cases)
+            CaseWriter(_case_dir(run_dir, batch, c), e.epoch_rounds, logged[i], resuming)
+            for i, c in enumerate(batch.cases)
         ]
 
     def checkpoint(status: str) -> None:
@@ -298,21 +321,33 @@ def _finish(run_dir, batch, rec, learner, writers, cfg, turns, seconds, resumed)
             m1, _ = _last_epoch(rec.team_ed[sl, :, 1], e.epoch_rounds)
             k = e.rounds // e.epoch_rounds * e.epoch_rounds
             win = float((rec.winner[sl, k - e.epoch_rounds : k] == 1).double().mean())
-            hparams = {**{r: getattr(case, r) for r in ROLES}, "opponent": case.opponent,
-                       **dataclasses.asdict(cfg.learner), "replications": e.replications, "rounds": e.rounds,
-                       "seed": cfg.seed}  # fmt: skip
+            hparams = {**{r: case.label(r) for r in ROLES}, "opponent": case.opponent,
+                       **{f"opponent.{r}": case.label(f"opponent_{r}") for r in ROLES}, "tallies": cfg.tallies.name,
+                       **_robot_hparams(case, cfg), **dataclasses.asdict(cfg.learner),
+                       "replications": e.replications, "rounds": e.rounds, "seed": cfg.seed}  # fmt: skip
             w.log_hparams(
                 hparams,
                 {"hparam/last_epoch_ed": m, "hparam/last_epoch_opponent_ed": m1, "hparam/last_epoch_win_rate": win},
             )
             w.flush()
         info = {
-            **case_info(case), "replications": e.replications, "rounds": e.rounds, "epoch_rounds": e.epoch_rounds,
+            **case_info(case, cfg.arena.robots_per_team, cfg.catalog(), cfg.tally_rows()), "replications": e.replications, "rounds": e.rounds, "epoch_rounds": e.epoch_rounds,
             "seed": cfg.seed, "learner": dataclasses.asdict(cfg.learner), "arena": dataclasses.asdict(cfg.arena),
             "tactics": dataclasses.asdict(cfg.tactics), "battle_turns_of_run": turns, "seconds_of_run": seconds,
         }  # fmt: skip
         write_case(_case_dir(run_dir, batch, case), info, rec.rows(sl), qtables)
     return _summaries(run_dir, batch, rec, cfg, turns, seconds, resumed)
+
+
+def _robot_hparams(case: CaseSettings, cfg: TrainConfig) -> dict[str, str]:
+    """hparams columns of a mixed team: ``commander[k]`` etc. per robot, where robots of a role differ."""
+    out = {}
+    for team, prefix in ((0, ""), (1, "opponent.")):
+        for role, spec in case.specs(team).items():
+            labels = robot_labels(spec, cfg.arena.robots_per_team)
+            if len(set(labels)) > 1:
+                out.update({f"{prefix}{role}[{k}]": label for k, label in enumerate(labels)})
+    return out
 
 
 def _last_epoch(curve: Tensor, epoch_rounds: int) -> tuple[float, float]:

@@ -55,7 +55,7 @@ def main() -> None:
     if problem:
         print(f"error: {problem}", file=sys.stderr)
         sys.exit(2)
-    register_configs()
+    register_configs(CONF_DIR)
     app()
 
 

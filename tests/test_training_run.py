@@ -86,7 +86,7 @@ def test_resume_checks_the_folder_and_the_config(tmp_path, reference):
         run(config(tmp_path / "x", resume=str(tmp_path)))
     fresh = run(config(tmp_path / "y", resume=True))  # nothing to continue (a sweep job never started): starts
     assert not fresh.resumed and read_status(tmp_path / "y")["status"] == "finished"
-    with pytest.raises(ConfigError, match=r"different config \(commander.name"):
+    with pytest.raises(ConfigError, match=r"different config \(case0.commander"):
         run(config(reference, opponent={"name": "learning"}, commander={"name": "TS"}, resume=True))
     with pytest.raises(ConfigError, match=r"different config \(training.loop: None in the run, 'torchrl' now"):
         run(config(reference, opponent={"name": "learning"}, commander={"name": "FN"}, resume=True,

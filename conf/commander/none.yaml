@@ -1,3 +1,4 @@
-# The commander agents of the PAL team have personality none.
+# The commander agents of the PAL team have personality none (every robot; commander.robots=[...] sets one per robot).
 defaults:
   - /personality/none@_here_
+robots: null              # null: every robot has A; or one personality (name or vector) per robot, robot 0 the leader

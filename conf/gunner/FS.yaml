@@ -1,3 +1,4 @@
-# The gunner agents of the PAL team have personality FS.
+# The gunner agents of the PAL team have personality FS (every robot; gunner.robots=[...] sets one per robot).
 defaults:
   - /personality/FS@_here_
+robots: null              # null: every robot has A; or one personality (name or vector) per robot, robot 0 the leader

@@ -10,7 +10,7 @@ gives the same numbers bit for bit:
   ``int(u1 * A)`` if ``u0 < epsilon``, else the greedy action with ties broken by the largest key
   ``u[2 + a]``, the first on equal keys, as ``torch.argmax``); it also remembers ``(s, a)``
   (``TabularQLearner.remember_choices``) and counts the choice (``RoundRecorder.count_choices``).
-- ``learn_role``: Eq. 3 ``r_adj = r_base * factor[team, running action]`` (``loss_factor`` when
+- ``learn_role``: Eq. 3 ``r_adj = r_base * factor[team, robot, running action]`` (``loss_factor`` when
   ``r_base < 0``, ``learner.reward_adjustment``) and the in-place Eq. 1 update
   ``Q(s, a) += alpha (r_adj + gamma max Q(s') (1 - terminal) - Q(s, a))``, the bootstrap read before
   the write, in torch's operation order.
@@ -39,8 +39,8 @@ LEARN_FIELDS = (
     "q_commander", "q_driver", "q_gunner",  # [B, T, R, S, A] float64 Q-tables (QTables.tables)
     "start_state_commander", "start_state_driver", "start_state_gunner",  # [B, T, R] int64 s of the running action
     "start_action_commander", "start_action_driver", "start_action_gunner",  # [B, T, R] int64 its a
-    "factor_commander", "factor_driver", "factor_gunner",  # [B, T, A] float64 Eq. 3 factors (base reward >= 0)
-    "loss_factor_commander", "loss_factor_driver", "loss_factor_gunner",  # [B, T, A] float64 (base reward < 0)
+    "factor_commander", "factor_driver", "factor_gunner",  # [B, T, R, A] float64 Eq. 3 factors (base reward >= 0)
+    "loss_factor_commander", "loss_factor_driver", "loss_factor_gunner",  # [B, T, R, A] float64 (base reward < 0)
     "seed", "battle_ids", "calls",  # [B] int64: the policy's stream keys and call counter
 )  # fmt: skip
 LearnArrays = namedtuple("LearnArrays", LEARN_FIELDS)
@@ -167,7 +167,7 @@ def learn_role(
             continue
         t, r = i // per_team, i % per_team
         base, action = reward[role, b, i], running_action[role, b, i]
-        adjusted = base * (loss_factor[b, t, action] if base < 0.0 else factor[b, t, action])
+        adjusted = base * (loss_factor[b, t, r, action] if base < 0.0 else factor[b, t, r, action])
         q_update(q[b, t, r], start_state[b, t, r], start_action[b, t, r], adjusted, state_index[b, i],
                  terminal[role, b, i], alpha, gamma)  # fmt: skip
 

@@ -10,7 +10,7 @@ battle's turn is the TorchRL loop's step for that battle, in its order:
 2. ``BattleEnv.step`` (``engine.step_battle``: programs, arena, perception, Eq. 2 rewards), without
    what nothing reads: the Table 2 states of agents that neither learn nor choose, and the PAL
    perception and commands of scripted robots;
-3. ``PersonalityReward`` and the Eq. 1 update of every agent whose action completed (``learn_role``);
+3. ``PersonalityReward`` (per robot's preference vector) and the Eq. 1 update of every agent whose action completed (``learn_role``);
 4. at the end of a round (done or truncated): its ``RoundRecorder`` row, and the next round's reset
    (``engine.reset_battle``), as ``step_and_maybe_reset`` does.
 

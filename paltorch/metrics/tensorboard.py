@@ -46,13 +46,16 @@ class CaseWriter:
 
     Args:
         log_dir: the case folder. epoch_rounds: rounds per epoch. logged_rounds: rounds already
-            logged (from a checkpoint; later events are purged).
+            logged (from a checkpoint; later events are purged). resumed: the run continues from a
+            checkpoint, so events after ``logged_rounds`` are purged even when it is 0 (a run killed
+            after logging rounds, before a checkpoint that counted them).
     """
 
-    def __init__(self, log_dir: Path, epoch_rounds: int, logged_rounds: int = 0) -> None:
+    def __init__(self, log_dir: Path, epoch_rounds: int, logged_rounds: int = 0, resumed: bool = False) -> None:
         self.epoch_rounds = epoch_rounds
         self.logged_rounds = logged_rounds
-        self.writer = SummaryWriter(str(log_dir), purge_step=logged_rounds + 1 if logged_rounds else None)
+        purge = logged_rounds + 1 if (resumed or logged_rounds) else None
+        self.writer = SummaryWriter(str(log_dir), purge_step=purge)
         layout = {
             "PAL": {
                 title: ["Margin", [f"{tag}/mean", f"{tag}/lower", f"{tag}/upper"]] for title, tag in MARGIN_TAGS.items()
@@ -126,14 +129,14 @@ class CaseWriter:
         self.writer._get_file_writer().add_summary(Summary(value=[Summary.Value(tag=tag, image=image)]), step)
 
     def log_hparams(self, hparams: dict, metrics: dict[str, float]) -> None:
-        """The case's hparams row (flat scalars or strings) with its final metrics."""
+        """The case's hparams row (flat scalars or strings: the composition of both teams, the
+        learner) with its final metrics. The roles and the opponent get the paper's values as their
+        discrete domain where the row's value is one of them (a mixed team or a vector is free text)."""
+        domains = {**{role: list(PERSONALITIES) for role in ROLES}, "opponent": ["static", "learning"]}
         self.writer.add_hparams(
             hparams,
             metrics,
-            hparam_domain_discrete={
-                **{role: list(PERSONALITIES) for role in ROLES},
-                "opponent": ["static", "learning"],
-            },
+            hparam_domain_discrete={k: v for k, v in domains.items() if hparams.get(k) in v},
             run_name=".",
         )
 

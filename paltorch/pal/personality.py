@@ -1,9 +1,10 @@
 """MBTI personalities and the activation tallies of Tables 3-5 (paper/pal2014.yaml), as tensors.
 
-A personality is the preference vector ``A = (A_S, A_N, A_T, A_F)`` with entries in {0, 1}; an
-action's tally counts its S, N, T, F activations. Eq. 3 scales a base reward by
-``1 + A . tally[action]``. Personalities are held per battle, team and role (``[B, T]`` per role),
-so that one batch can hold different cases.
+A personality is the preference vector ``A = (A_S, A_N, A_T, A_F)`` (the paper's have entries in
+{0, 1}; any numbers >= 0 are allowed); an action's tally counts its S, N, T, F activations. Eq. 3
+scales a base reward by ``1 + A . tally[action]``. Personalities are held per battle, team, robot
+and role (``[B, T, R]`` per role), so that one batch can hold different cases and mixed teams;
+``paltorch.pal.models`` turns specs (names, vectors, per-robot lists) into these vectors.
 
 ``ADJUSTMENTS`` are the ways Eq. 3 may treat a negative base reward (``learner.reward_adjustment``):
 ``scale``, the paper's equation as printed (every reward is multiplied, so a preferred action's
@@ -77,9 +78,9 @@ def check_personality(key: str, name: str) -> None:
         raise ValueError(f"{key} must be one of {list(PERSONALITIES)}, got {name!r}")
 
 
-def tally(role: str, dtype: torch.dtype = torch.float64, device=None) -> Tensor:
-    """``[A, 4]`` tally of each action of ``role``."""
-    return torch.tensor(TALLIES[role], dtype=dtype, device=device)
+def tally(role: str, dtype: torch.dtype = torch.float64, device=None, tallies: Mapping | None = None) -> Tensor:
+    """``[A, 4]`` tally of each action of ``role`` (``tallies``: an information model; default Tables 3-5)."""
+    return torch.tensor((tallies or TALLIES)[role], dtype=dtype, device=device)
 
 
 def preference(name: str, dtype: torch.dtype = torch.float64, device=None) -> Tensor:
@@ -87,29 +88,46 @@ def preference(name: str, dtype: torch.dtype = torch.float64, device=None) -> Te
     return torch.tensor(PERSONALITIES[name], dtype=dtype, device=device)
 
 
+def preferences(
+    rows: Sequence[Sequence], robots_per_team: int, catalog: Mapping | None = None, key: str = "personality",
+    dtype: torch.dtype = torch.float64, device=None,
+) -> Tensor:  # fmt: skip
+    """``[B, T, R, 4]`` preference vectors from ``B`` rows of ``T`` personality specs (a name, a vector
+    or a per-robot list: ``paltorch.pal.models``); raises ``ModelError`` naming ``key[b][t]``."""
+    from paltorch.pal.models import resolve_spec
+
+    vectors = [
+        [resolve_spec(f"{key}[{b}][{t}]", spec, robots_per_team, catalog) for t, spec in enumerate(row)]
+        for b, row in enumerate(rows)
+    ]
+    return torch.tensor(vectors, dtype=dtype, device=device).reshape(len(rows), -1, robots_per_team, len(FUNCTIONS))
+
+
 def reward_factors(
-    personalities: Mapping[str, Sequence[Sequence[str]]], dtype: torch.dtype = torch.float64, device=None
+    personalities: Mapping[str, Sequence[Sequence]],
+    dtype: torch.dtype = torch.float64,
+    device=None,
+    robots_per_team: int = 5,
+    tallies: Mapping | None = None,
+    catalog: Mapping | None = None,
 ) -> dict[str, Tensor]:
-    """Eq. 3 factors ``1 + A . tally[a]`` per role: ``[B, T, A]`` from per-battle, per-team names.
+    """Eq. 3 factors ``1 + A . tally[a]`` per role and robot: ``[B, T, R, A]``.
 
     Args:
-        personalities: role -> ``B`` rows of ``T`` personality names (e.g. ``[["FN", "none"], ...]``).
+        personalities: role -> ``B`` rows of ``T`` personality specs (battle, team), e.g.
+            ``[["FN", "none"], ...]``; a spec is a name, a vector or a list of ``R`` of these.
+        robots_per_team: ``R``. tallies: role -> ``[A, 4]`` rows (default: Tables 3-5).
+        catalog: name -> vector (default: the paper's five).
     """
     out = {}
     for role in ROLES:
-        rows = personalities[role]
-        for b, row in enumerate(rows):
-            for t, name in enumerate(row):
-                check_personality(f"{role}[{b}][{t}]", name)
-        a = torch.tensor(
-            [[PERSONALITIES[name] for name in row] for row in rows], dtype=dtype, device=device
-        )  # [B, T, 4]
-        out[role] = 1.0 + a @ tally(role, dtype, device).T  # [B, T, A]
+        a = preferences(personalities[role], robots_per_team, catalog, role, dtype, device)  # [B, T, R, 4]
+        out[role] = 1.0 + a @ tally(role, dtype, device, tallies).T  # [B, T, R, A]
     return out
 
 
 def loss_factors(factors: Mapping[str, Tensor], adjustment: str = "scale") -> dict[str, Tensor]:
-    """The factors that multiply a negative base reward, ``[B, T, A]`` per role, for ``adjustment``
+    """The factors that multiply a negative base reward, ``[B, T, R, A]`` per role, for ``adjustment``
     (``factors``: ``reward_factors``' factors, which multiply the others)."""
     check_adjustment("adjustment", adjustment)
     if adjustment == "scale":

@@ -2,7 +2,8 @@
 
 ``r_adj = r_base * (1 + A . tally[action])`` for the action that completed (the env's
 ``running_action``, else the step's ``action``), per role, with the
-personality ``A`` of the agent's battle and team (DESIGN §3.5). The base reward is kept as
+personality ``A`` of the agent's battle, team and robot (DESIGN §3.5) and the tallies of the
+information model (Tables 3-5 by default). The base reward is kept as
 ``(role, "reward_base")`` for logging; ``(role, "reward")`` becomes the adjusted one. A personality
 of ``none`` is the identity (its factor is exactly 1). ``adjustment`` picks how a negative base
 reward is treated (``paltorch.pal.personality.ADJUSTMENTS``; ``scale``, the paper's, multiplies it too).
@@ -24,42 +25,60 @@ class PersonalityReward(Transform):
     """Scales each role's reward by its agent's Eq. 3 factor.
 
     Args:
-        personalities: role -> ``B`` rows of ``T`` personality names (battle, team); see
-            ``paltorch.pal.personality.reward_factors``.
+        personalities: role -> ``B`` rows of ``T`` personality specs (battle, team): a name, a
+            vector ``[A_S, A_N, A_T, A_F]`` or a list of ``robots_per_team`` of these (one per
+            robot); see ``paltorch.pal.personality.reward_factors``.
         dtype: dtype of the factors (the env's reward dtype).
         adjustment: ``scale`` (Eq. 3 as printed), ``gains`` or ``bonus``: the factor of a negative
             base reward (``loss_factors``).
+        robots_per_team: ``R``. tallies: role -> one ``[S, N, T, F]`` row per action (default:
+            Tables 3-5). catalog: personality name -> vector (default: the paper's five).
     """
 
     def __init__(
         self,
-        personalities: Mapping[str, Sequence[Sequence[str]]],
+        personalities: Mapping[str, Sequence[Sequence]],
         dtype: torch.dtype = torch.float64,
         adjustment: str = "scale",
+        robots_per_team: int = 5,
+        tallies: Mapping | None = None,
+        catalog: Mapping | None = None,
     ) -> None:
         super().__init__(in_keys=[(r, "reward") for r in ROLES], out_keys=[(r, "reward") for r in ROLES])
-        factors = reward_factors(personalities, dtype)
+        factors = reward_factors(personalities, dtype, None, robots_per_team, tallies, catalog)
         for role, factor in factors.items():
-            self.register_buffer(f"factor_{role}", factor)  # [B, T, A] for base rewards >= 0
+            self.register_buffer(f"factor_{role}", factor)  # [B, T, R, A] for base rewards >= 0
         self._set_adjustment(adjustment, factors)
 
     def _set_adjustment(self, adjustment: str, factors: Mapping[str, Tensor]) -> None:
         self.adjustment = adjustment
         for role, factor in loss_factors(factors, adjustment).items():  # derived: not in the state dict
-            self.register_buffer(f"loss_factor_{role}", factor, persistent=False)  # [B, T, A] for rewards < 0
+            self.register_buffer(f"loss_factor_{role}", factor, persistent=False)  # [B, T, R, A] for rewards < 0
 
     def __setstate__(self, state: dict) -> None:
         super().__setstate__(state)
         if "adjustment" not in self.__dict__:  # pickled before reward_adjustment existed: the paper's Eq. 3
             self._set_adjustment("scale", {r: getattr(self, f"factor_{r}") for r in ROLES})
 
+    def per_robot(self, robots_per_team: int) -> None:
+        """Factors of a transform pickled when they were per team (``[B, T, A]``), made per robot
+        (``[B, T, R, A]``, every robot its team's): for resuming such a checkpoint."""
+        if getattr(self, f"factor_{ROLES[0]}").dim() == 4:
+            return
+        factors = {}
+        for role in ROLES:
+            f = getattr(self, f"factor_{role}")  # [B, T, A]
+            factors[role] = f[:, :, None, :].expand(-1, -1, robots_per_team, -1).contiguous()  # [B, T, R, A]
+            setattr(self, f"factor_{role}", factors[role])
+        self._set_adjustment(self.adjustment, factors)
+
     def factor(self, role: str, action: Tensor, which: str = "factor") -> Tensor:
         """``action [B, ..., T, R] -> [B, ..., T, R]`` Eq. 3 factor of each agent's action
         (``which="loss_factor"``: the factor of a negative base reward)."""
-        f = getattr(self, f"{which}_{role}")  # [B, T, A]
-        b, t, a = f.shape
+        f = getattr(self, f"{which}_{role}")  # [B, T, R, A]
+        b, t, r, a = f.shape
         extra = action.dim() - 3  # time dims of offline data
-        f = f.view(b, *([1] * extra), t, 1, a).expand(*action.shape, a)
+        f = f.view(b, *([1] * extra), t, r, a).expand(*action.shape, a)
         return torch.gather(f, -1, action[..., None].clamp(min=0)).squeeze(-1)
 
     def _adjust(self, action_td: TensorDictBase, reward_td: TensorDictBase) -> TensorDictBase:

@@ -41,7 +41,7 @@ def test_factor_matrix(role, personality, base):
     n = len(TALLIES[role])
     for a in range(n):
         pers = {r: [[personality if r == role else "none", "none"]] for r in ROLES}
-        t = PersonalityReward(pers)
+        t = PersonalityReward(pers, robots_per_team=1)
         actions = {
             r: torch.tensor([[[a], [a]]]) if r == role else torch.zeros(1, 2, 1, dtype=torch.int64) for r in ROLES
         }
@@ -55,13 +55,13 @@ def test_factor_matrix(role, personality, base):
 
 def test_offline_forward_is_idempotent_and_none_is_identity():
     pers = {r: [["FN", "none"]] for r in ROLES}
-    t = PersonalityReward(pers)
+    t = PersonalityReward(pers, robots_per_team=1)
     actions = {r: torch.zeros(1, 2, 1, dtype=torch.int64) for r in ROLES}
     rewards = {r: torch.full((1, 2, 1, 1), 0.3, dtype=torch.float64) for r in ROLES}
     once = t(offline_td(actions, rewards)).clone()
     twice = t(once.clone())
     assert torch.equal(once["next", "commander", "reward"], twice["next", "commander", "reward"])
-    ident = PersonalityReward({r: [["none", "none"]] for r in ROLES})
+    ident = PersonalityReward({r: [["none", "none"]] for r in ROLES}, robots_per_team=1)
     out = ident(offline_td(actions, rewards))
     for r in ROLES:
         assert torch.equal(out["next", r, "reward"], rewards[r])
@@ -96,7 +96,7 @@ def test_inside_transformed_env():
 
 
 def test_unknown_personality_is_a_clear_error():
-    with pytest.raises(ValueError, match=r"commander\[0\]\[0\] must be one of"):
+    with pytest.raises(ValueError, match=r"commander\[0\]\[0\] must be a personality \(none, TS, TN, FS, FN\)"):
         PersonalityReward({"commander": [["XY", "none"]], "driver": [["none", "none"]], "gunner": [["none", "none"]]})
 
 
@@ -107,7 +107,7 @@ def test_unknown_personality_is_a_clear_error():
 def test_reward_adjustments_of_negative_rewards(adjustment, gain, loss):
     """``learner.reward_adjustment``: the factor of a negative base reward (commander FN, action 0:
     factor 3); positive rewards are scaled by Eq. 3 in every variant."""
-    t = PersonalityReward({r: [["FN", "none"]] for r in ROLES}, adjustment=adjustment)
+    t = PersonalityReward({r: [["FN", "none"]] for r in ROLES}, adjustment=adjustment, robots_per_team=1)
     actions = {r: torch.zeros(1, 2, 1, dtype=torch.int64) for r in ROLES}
     for base, expected in ((7.5, gain), (-4.0, loss), (0.0, 0.0)):
         rewards = {r: torch.full((1, 2, 1, 1), base, dtype=torch.float64) for r in ROLES}
