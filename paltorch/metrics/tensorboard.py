@@ -17,6 +17,7 @@ logged after the checkpoint (``purge_step``), so the curves have no duplicates.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -41,6 +42,16 @@ def mean_lower_upper(values: np.ndarray) -> tuple[float, float, float]:
     return m, m - se, m + se
 
 
+def _wait_past_event_files(log_dir: Path) -> None:
+    """Waits (under a second) until the clock is past the second in the name of every event file of
+    ``log_dir``. Readers take a folder's files in name order, and a name starts with the second of
+    its creation, then the process id: a file made in the same second by a process with a smaller
+    id (a resume of a killed run) would be read first, and its purge would apply to nothing."""
+    stamps = [int(p.name.split(".")[3]) for p in log_dir.glob("events.out.tfevents.*") if p.name.split(".")[3].isdigit()]
+    while stamps and time.time() < max(stamps) + 1:
+        time.sleep(0.02)
+
+
 class CaseWriter:
     """Writes one case's curves as its battles finish rounds.
 
@@ -55,6 +66,8 @@ class CaseWriter:
         self.epoch_rounds = epoch_rounds
         self.logged_rounds = logged_rounds
         purge = logged_rounds + 1 if (resumed or logged_rounds) else None
+        if purge is not None:
+            _wait_past_event_files(Path(log_dir))
         self.writer = SummaryWriter(str(log_dir), purge_step=purge)
         layout = {
             "PAL": {
