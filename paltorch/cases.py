@@ -19,9 +19,9 @@ from paltorch.pal.models import resolve_spec, robot_labels
 from paltorch.pal.personality import ROLES
 
 
-def case_battle_ids(case: CaseSettings, replications: int) -> torch.Tensor:
-    """``[reps]`` int64 battle ids: a hash of (crc32 of the case name, replication)."""
-    key = zlib.crc32(case.name.encode())
+def case_battle_ids(case: CaseSettings | str, replications: int) -> torch.Tensor:
+    """``[reps]`` int64 battle ids: a hash of (crc32 of the case name, replication); ``case``: a case or its name."""
+    key = zlib.crc32((case if isinstance(case, str) else case.name).encode())
     return hash_words(key, torch.arange(replications, dtype=torch.int64))
 
 
@@ -52,6 +52,22 @@ class CaseBatch:
         """role -> ``B`` personality specs of ``team`` (0: the PAL team; 1: the opponent, used by a
         learning one)."""
         return {role: [c.specs(team)[role] for c in self.cases for _ in range(self.replications)] for role in ROLES}
+
+
+def case_from_info(info: dict) -> CaseSettings:
+    """The case of a ``case.json``, each role's spec one vector per robot (its ``teams``; a
+    ``case.json`` written before per-robot teams gives the names). Its ``name`` is the vectors';
+    ``info["name"]`` is the case's own."""
+    teams = info.get("teams")
+    if not teams:
+        return CaseSettings(info["opponent"], *(info[r] for r in ROLES))
+    specs = {}
+    for t, prefix in ((0, ""), (1, "opponent_")):
+        agents = teams[t].get("agents") or {}
+        for role in ROLES:
+            if role in agents:
+                specs[prefix + role] = [list(robot["A"]) for robot in agents[role]]
+    return CaseSettings(info["opponent"], **specs)
 
 
 def case_info(case: CaseSettings, robots_per_team: int = 5, catalog=None, tallies=None) -> dict:

@@ -71,7 +71,7 @@ class RoleSettings:
     ``conf/personality`` file): ``robots`` when given, else the vector ``A``, else the named one."""
 
     name: str = "none"  # a personality of the catalog (``personalities``): none, TS, TN, FS, FN or the user's
-    A: list[float] | None = None  # preference vector (A_S, A_N, A_T, A_F), entries >= 0; the file of ``name`` sets it
+    A: list[Any] | None = None  # preference vector (A_S, A_N, A_T, A_F), entries >= 0; the file of ``name`` sets it
     robots: list[Any] | None = None  # one personality (name or vector) per robot, robot 0 the leader; null: all ``A``
 
 
@@ -98,9 +98,9 @@ class TalliesSettings:
     one row ``[S, N, T, F]`` per action (Tables 3-5 for ``paper``)."""
 
     name: str = "paper"  # a label for the run's records
-    commander: list[list[float]] = field(default_factory=lambda: _paper_tallies()["commander"])  # 4 actions
-    driver: list[list[float]] = field(default_factory=lambda: _paper_tallies()["driver"])  # 5 actions
-    gunner: list[list[float]] = field(default_factory=lambda: _paper_tallies()["gunner"])  # 4 actions
+    commander: list[Any] = field(default_factory=lambda: _paper_tallies()["commander"])  # 4 actions
+    driver: list[Any] = field(default_factory=lambda: _paper_tallies()["driver"])  # 5 actions
+    gunner: list[Any] = field(default_factory=lambda: _paper_tallies()["gunner"])  # 4 actions
 
     def rows(self) -> dict[str, list[list[float]]]:
         return {role: getattr(self, role) for role in ROLES}
@@ -234,7 +234,7 @@ class TrainConfig:
     gunner: RoleSettings = field(default_factory=RoleSettings)
     opponent: OpponentSettings = field(default_factory=OpponentSettings)
     tallies: TalliesSettings = field(default_factory=TalliesSettings)
-    personalities: dict[str, list[float]] = field(default_factory=lambda: {k: list(v) for k, v in paper_catalog().items()})  # the named ones (conf/personality)
+    personalities: dict[str, Any] = field(default_factory=lambda: {k: list(v) for k, v in paper_catalog().items()})  # the named ones (conf/personality)
     learner: LearnerSettings = field(default_factory=LearnerSettings)
     training: TrainingSettings = field(default_factory=TrainingSettings)
     tactics: TacticsSettings = field(default_factory=TacticsSettings)  # type: ignore[valid-type]

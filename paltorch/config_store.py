@@ -33,6 +33,7 @@ def case_name(*, _root_) -> str:
     from omegaconf import OmegaConf
 
     from paltorch.config import RoleSettings, TrainConfig
+    from paltorch.pal.models import resolve_spec
 
     try:
         values = {key: OmegaConf.to_container(_root_[key], resolve=True) for key in ("opponent", *ROLE_GROUPS)}
@@ -43,7 +44,12 @@ def case_name(*, _root_) -> str:
         cfg.opponent.name = values["opponent"]["name"]
         for role in ROLE_GROUPS:
             setattr(cfg.opponent, role, values["opponent"].get(role, "none"))
-        return cfg.single_case().name
+        case = cfg.single_case()
+        robots = int(_root_["arena"]["robots_per_team"])
+        for team in (0, 1):
+            for role, spec in case.specs(team).items():
+                resolve_spec(role, spec, robots, cfg.catalog())
+        return case.name
     except Exception:  # noqa: BLE001  (validate() reports the problem in one line)
         return "invalid"
 

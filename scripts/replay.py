@@ -26,9 +26,8 @@ from PIL import Image
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from paltorch.arena.config import BACKENDS  # noqa: E402
-from paltorch.cases import case_battle_ids  # noqa: E402
+from paltorch.cases import case_battle_ids, case_from_info  # noqa: E402
 from paltorch.compiled.threads import set_threads  # noqa: E402
-from paltorch.config import CaseSettings  # noqa: E402
 from paltorch.outputs import CASE_FILE, QTABLES_FILE  # noqa: E402
 from paltorch.pal.personality import ROLES  # noqa: E402
 from paltorch.render import frames_to_gif, frames_to_mp4, mp4_available  # noqa: E402
@@ -125,16 +124,16 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     torch.set_num_threads(1)  # one small battle: more threads only add overhead
     set_threads(1)
-    case = CaseSettings(info["opponent"], *(info[r] for r in ROLES))
+    case = case_from_info(info)
     i = args.replication
-    battle_id = case_battle_ids(case, tables[ROLES[0]].shape[0])[i : i + 1]
+    battle_id = case_battle_ids(info["name"], tables[ROLES[0]].shape[0])[i : i + 1]
     seed = info["seed"] if args.seed is None else args.seed
     arena = {**info["arena"], **({} if args.backend is None else {"backend": args.backend})}
     env, policy = replay_env(
         [case.opponent], {r: [getattr(case, r)] for r in ROLES}, {r: t[i : i + 1] for r, t in tables.items()},
         battle_id, arena, info["tactics"], seed=seed, epsilon=args.epsilon,
     )  # fmt: skip
-    title = f"{case.name} rep {i}"
+    title = f"{info['name']} rep {i}"
     frames = play_round(env, policy, max_turns=args.max_turns, every=args.every, size=args.size, titles=[title])[0]
     if out.suffix.lower() == ".mp4":
         frames_to_mp4(frames, out, args.fps)
@@ -143,7 +142,7 @@ def main(argv: list[str] | None = None) -> int:
     else:
         frames_to_gif(frames, out, args.fps)
     state = env.base_env.state
-    print(f"{out}: {len(frames)} frames, {int(state.time[0])} turns of round 0 ({case.name}, replication {i})")
+    print(f"{out}: {len(frames)} frames, {int(state.time[0])} turns of round 0 ({info['name']}, replication {i})")
     return 0
 
 
