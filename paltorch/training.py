@@ -331,7 +331,8 @@ def _finish(run_dir, batch, rec, learner, writers, cfg, turns, seconds, resumed)
             )
             w.flush()
         info = {
-            **case_info(case, cfg.arena.robots_per_team, cfg.catalog(), cfg.tally_rows()), "replications": e.replications, "rounds": e.rounds, "epoch_rounds": e.epoch_rounds,
+            **case_info(case, cfg.arena.robots_per_team, cfg.catalog(), cfg.tally_rows()),
+            "tallies_name": cfg.tallies.name, "replications": e.replications, "rounds": e.rounds, "epoch_rounds": e.epoch_rounds,
             "seed": cfg.seed, "learner": dataclasses.asdict(cfg.learner), "arena": dataclasses.asdict(cfg.arena),
             "tactics": dataclasses.asdict(cfg.tactics), "battle_turns_of_run": turns, "seconds_of_run": seconds,
         }  # fmt: skip

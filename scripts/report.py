@@ -1,10 +1,12 @@
-"""The report of a sweep: Figures 4-9, a case table, ANOVA / Welch tests and a verdict per paper finding.
+"""The report of a run of any cases: the case table, the curves, ANOVA per factor, Welch against a baseline;
+for the paper's cases also Figures 4-9 and a verdict per paper finding.
 
-    python scripts/report.py SWEEP_DIR [--out DIR]
+    python scripts/report.py SWEEP_DIR [--out DIR] [--baseline CASE]
 
-Reads every case folder (case.json + metrics.npz) below SWEEP_DIR and writes fig4.png ... fig9.png,
-report.md, report.json and epoch_curves.csv into --out (default SWEEP_DIR). Bad input: one line on
-stderr, exit 2.
+Reads every case folder (case.json + metrics.npz) below SWEEP_DIR and writes report.md, report.json,
+epoch_curves.csv, curves.png (and fig4.png ... fig9.png for the paper's cases) into --out (default
+SWEEP_DIR). --baseline: a case's name (or its folder below SWEEP_DIR) that every other case is
+tested against (Welch). Bad input: one line on stderr, exit 2.
 """
 
 from __future__ import annotations
@@ -31,10 +33,11 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("sweep_dir", metavar="SWEEP_DIR", help="folder holding the case folders (searched recursively)")
     p.add_argument("--out", default=None, help="output folder (default SWEEP_DIR)")
+    p.add_argument("--baseline", default=None, help="a case name (or folder) to test every other case against")
     args = p.parse_args(argv)
     warnings.showwarning = _warn_line
     try:
-        path = make_report(args.sweep_dir, args.out)
+        path = make_report(args.sweep_dir, args.out, args.baseline)
     except ReportError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

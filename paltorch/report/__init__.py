@@ -14,6 +14,7 @@ from pathlib import Path
 
 from paltorch.report.analysis import analyse
 from paltorch.report.errors import ReportError, ReportWarning
+from paltorch.report.factors import analyse_factors
 from paltorch.report.findings import findings
 from paltorch.report.load import load_sweep
 from paltorch.report.markdown import render
@@ -21,22 +22,29 @@ from paltorch.report.markdown import render
 __all__ = ["CURVE_COLUMNS", "ReportError", "ReportWarning", "make_report", "write_epoch_curves"]
 
 
-def make_report(sweep_dir: str | Path, out_dir: str | Path | None = None) -> Path:
+def make_report(sweep_dir: str | Path, out_dir: str | Path | None = None, baseline: str | None = None) -> Path:
     """Writes the report of ``sweep_dir`` into ``out_dir`` (default ``sweep_dir``); returns report.md's path.
 
+    Any cases: the case table, the epoch curves of every case (``curves.png``), a one-way ANOVA per
+    factor the cases vary, and with ``baseline`` (a case's name or folder) Welch's t-test of every
+    case against it. The paper's cases also get Figures 4-9 and a verdict per finding.
+
     Raises:
-        ReportError: ``sweep_dir`` is not a folder, holds no complete case, or a case is malformed.
+        ReportError: ``sweep_dir`` is not a folder, holds no complete case, a case is malformed, or
+            ``baseline`` is not one of its cases.
     """
     sweep_dir = Path(sweep_dir)
     cases, skipped = load_sweep(sweep_dir)
+    doc = analyse(sweep_dir, cases, skipped)
+    doc["factors"] = analyse_factors(sweep_dir, cases, baseline)
     out = Path(out_dir) if out_dir is not None else sweep_dir
     out.mkdir(parents=True, exist_ok=True)
-    doc = analyse(sweep_dir, cases, skipped)
     # matplotlib is imported only once there is something to draw: a bad SWEEP_DIR then fails fast,
     # and its first-import font-cache message never mixes into the one-line error
-    from paltorch.report.figures import draw_figures
+    from paltorch.report.figures import draw_curves, draw_figures
 
     doc["figures"] = draw_figures(doc, out)
+    doc["curves_figure"] = draw_curves(doc, out / "curves.png")
     doc["findings"] = findings(doc)
     (out / "report.json").write_text(json.dumps(doc, indent=1, allow_nan=False))
     write_epoch_curves(doc, out / "epoch_curves.csv")

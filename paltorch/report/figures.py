@@ -79,3 +79,22 @@ def draw_figure(spec: FigureSpec, g: dict, rows: dict[str, dict], path: Path) ->
     if notes:
         ax.text(0.01, 0.01, "\n".join(notes), transform=ax.transAxes, fontsize=7, va="bottom", ha="left", color="0.3")
     fig.savefig(path)
+
+
+def draw_curves(doc: dict, path: Path) -> str:
+    """Every case's team-0 learning curve (epoch means, SE bars) in one figure; returns its file name."""
+    fig = Figure(figsize=(8.0, 5.0), dpi=100, layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+    for row in doc["cases"]:
+        x, mean, se = (np.asarray(row["curve"][k], dtype=float) for k in ("x", "mean", "se"))
+        if x.size:
+            ax.errorbar(x, mean, yerr=se, label=row["name"], marker="o", markersize=3, capsize=2, linewidth=1.0)
+    ax.set_xlabel("Round")
+    ax.set_ylabel("Mean energy derivative (energy/turn)")
+    ax.set_title("Team-0 ED per epoch, mean and s.e. over replications")
+    ax.grid(alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, frameon=False)
+    fig.savefig(path)
+    return path.name

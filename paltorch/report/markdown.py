@@ -8,9 +8,82 @@ from paltorch.report.paper import ACTIONS, FIGURES, PERSONALITIES, STUDY_OPPONEN
 
 
 def render(doc: dict) -> str:
-    """The whole report as Markdown."""
-    parts = [_header(doc), _case_table(doc), _figures(doc), _groups(doc), _actions(doc), _trends(doc), _findings(doc)]
-    return "\n\n".join(parts) + "\n"
+    """The whole report as Markdown: any cases' sections, then the paper's where it has Table 6 cases."""
+    parts = [_header(doc), _case_table(doc), _curves(doc), _factor_groups(doc), _baseline(doc)]
+    if any(r["table6_case"] for r in doc["cases"]):
+        parts += [_figures(doc), _groups(doc), _actions(doc), _trends(doc), _findings(doc)]
+    return "\n\n".join(p for p in parts if p) + "\n"
+
+
+def _curves(doc: dict) -> str:
+    name = doc.get("curves_figure")
+    if not name:
+        return ""
+    return "\n".join([
+        "## Learning curves", "",
+        f"Every case's team-0 ED per epoch (mean and s.e. over replications): `{name}`; the numbers are in "
+        "`epoch_curves.csv`.", "", f"![Learning curves]({name})",
+    ])  # fmt: skip
+
+
+def _factor_groups(doc: dict) -> str:
+    f = doc.get("factors")
+    if not f or not f["groups"]:
+        return ""
+    lines = [
+        "## One factor at a time",
+        "",
+        "Cases that differ in one factor only (every other factor held), on the per-replication mean team-0 ED of "
+        "the last whole epoch: a one-way ANOVA across the factor's values. Factors that vary in this sweep: "
+        + ", ".join(f"`{k}`" for k in f["varying"])
+        + ".",
+    ]
+    for g in f["groups"]:
+        held = ", ".join(f"{k}={v}" for k, v in g["held"].items() if k in _SHOWN_HELD) or "nothing else varies"
+        lines += ["", f"### {g['factor']} ({held})", "", f"| {g['factor']} | Case | n | Last-epoch ED |", "|---|---|---:|---:|"]
+        for level in g["levels"]:
+            mean = "-" if level["mean"] is None else signed(level["mean"])
+            lines.append(f"| {level['value']} | {level['case']} | {level['n']} | {mean} |")
+        a = g["anova"]
+        lines.append("")
+        lines.append(
+            f"- One-way ANOVA: F({a['df_between']}, {a['df_within']}) = {stat(a['f'], '.3f')}, "
+            f"p = {p_value(a['p'])}, eta^2 = {a['eta_squared']:.3f}"
+            if a
+            else "- One-way ANOVA: not computable (fewer than 2 replications with a whole epoch, or no spread)"
+        )
+    return "\n".join(lines)
+
+
+_SHOWN_HELD = ("opponent", "commander", "driver", "gunner", "opponent.commander", "opponent.driver",
+               "opponent.gunner", "tallies")  # fmt: skip
+
+
+def _baseline(doc: dict) -> str:
+    f = doc.get("factors")
+    b = f and f["baseline"]
+    if not b:
+        return ""
+    base = "-" if b["mean"] is None else signed(b["mean"])
+    lines = [
+        "## Against the baseline",
+        "",
+        f"Baseline: `{b['case']}` (`{b['path']}`), last-epoch ED {base}, n = {b['n']}. Welch's t-test of each case's "
+        "per-replication last-epoch ED against it (t > 0: the case is higher).",
+        "",
+        "| Case | n | Last-epoch ED | Difference | t | df | p (two-sided) | Cohen's d |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in b["tests"]:
+        w, mean = r["welch"], "-" if r["mean"] is None else signed(r["mean"])
+        if w is None:
+            lines.append(f"| {r['case']} | {r['n']} | {mean} | - | - | - | not computable | - |")
+        else:
+            lines.append(
+                f"| {r['case']} | {r['n']} | {mean} | {signed(w['mean_difference'])} | {stat(w['t'], '.3f')} "
+                f"| {stat(w['df'], '.2f')} | {p_value(w['p_two_sided'])} | {stat(w['cohen_d'], '.2f')} |"
+            )
+    return "\n".join(lines)
 
 
 def _header(doc: dict) -> str:
