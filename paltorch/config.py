@@ -62,7 +62,9 @@ class ArenaSettings:
     dtype: str = "float64"  # float64 (trace-exact) or float32
     device: str = "cpu"  # torch device
     robocode_names: bool = True  # the static opponent uses Robocode 1.9.3.9's robot names
-    backend: str | None = None  # engine: numba (compiled, CPU), torch (batched tensors, CUDA), pymunk; None: numba on CPU
+    backend: str | None = (
+        None  # engine: numba (compiled, CPU), torch (batched tensors, CUDA), pymunk; None: numba on CPU
+    )
 
 
 @dataclass
@@ -234,7 +236,9 @@ class TrainConfig:
     gunner: RoleSettings = field(default_factory=RoleSettings)
     opponent: OpponentSettings = field(default_factory=OpponentSettings)
     tallies: TalliesSettings = field(default_factory=TalliesSettings)
-    personalities: dict[str, Any] = field(default_factory=lambda: {k: list(v) for k, v in paper_catalog().items()})  # the named ones (conf/personality)
+    personalities: dict[str, Any] = field(
+        default_factory=lambda: {k: list(v) for k, v in paper_catalog().items()}
+    )  # the named ones (conf/personality)
     learner: LearnerSettings = field(default_factory=LearnerSettings)
     training: TrainingSettings = field(default_factory=TrainingSettings)
     tactics: TacticsSettings = field(default_factory=TacticsSettings)  # type: ignore[valid-type]

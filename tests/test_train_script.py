@@ -114,6 +114,23 @@ BAD_INPUT = [
     (["arena.dtype=float32"], "error: arena.backend=numba computes in float64 only"),
     (["training.loop=jit"], "error: training.loop must be one of ['fused', 'torchrl'] or null, got 'jit'"),
     (["arena.backend=torch", "training.loop=fused"], "error: training.loop=fused runs in the compiled engine only"),
+    (
+        ["commander.robots=[FN,XX,TS,TS,TS]"],
+        "error: commander.robots[1] must be a personality (none, TS, TN, FS, FN), "
+        "a vector [A_S, A_N, A_T, A_F] of numbers >= 0, or a list of 5",
+    ),
+    (["commander.A=[0,1,0]"], "error: commander.A must be a vector of 4 numbers (A_S, A_N, A_T, A_F), got [0, 1, 0]"),
+    (["gunner.A=[0,-1,0,1]"], "error: gunner.A must have entries >= 0 (A_S, A_N, A_T, A_F), got [0, -1, 0, 1]"),
+    (
+        ["commander.robots=[FN,TS]"],
+        "error: commander.robots must list one personality per robot of the team (5), got 2",
+    ),
+    (["tallies.driver=[[1,0,0,1]]"], "error: tallies.driver must be 5 rows (one per action) of 4 numbers [S, N, T, F]"),
+    (
+        ["opponent.commander=TS"],
+        "error: opponent.commander=TS: the static opponent (MyFirstTeam) is scripted and has "
+        "no agents to give a personality; use opponent=learning",
+    ),
 ]
 
 
@@ -135,7 +152,7 @@ def test_bad_input_is_one_line(bad_input_runs, k):
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(message), out.stderr
-    assert not (run_dir / "metrics.npz").exists()
+    assert not (run_dir / "metrics.npz").exists() and not (run_dir / "run.json").exists()
 
 
 def test_report_on_an_empty_folder_is_one_line(tmp_path):

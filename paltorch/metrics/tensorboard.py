@@ -47,7 +47,9 @@ def _wait_past_event_files(log_dir: Path) -> None:
     ``log_dir``. Readers take a folder's files in name order, and a name starts with the second of
     its creation, then the process id: a file made in the same second by a process with a smaller
     id (a resume of a killed run) would be read first, and its purge would apply to nothing."""
-    stamps = [int(p.name.split(".")[3]) for p in log_dir.glob("events.out.tfevents.*") if p.name.split(".")[3].isdigit()]
+    stamps = [
+        int(p.name.split(".")[3]) for p in log_dir.glob("events.out.tfevents.*") if p.name.split(".")[3].isdigit()
+    ]
     while stamps and time.time() < max(stamps) + 1:
         time.sleep(0.02)
 

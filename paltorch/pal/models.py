@@ -72,7 +72,9 @@ def paper_catalog() -> dict[str, Vector]:
     return {name: tuple(float(x) for x in a) for name, a in PERSONALITIES.items()}  # type: ignore[misc]
 
 
-def check_tallies(key: str, tallies: Mapping[str, Sequence[Sequence[float]]]) -> dict[str, tuple[tuple[float, ...], ...]]:
+def check_tallies(
+    key: str, tallies: Mapping[str, Sequence[Sequence[float]]]
+) -> dict[str, tuple[tuple[float, ...], ...]]:
     """An information model: role -> one row ``[S, N, T, F]`` of numbers >= 0 per action of the role."""
     if not isinstance(tallies, Mapping):
         raise ModelError(f"{key} must map each of {list(ROLES)} to its rows, got {tallies!r}")
@@ -156,7 +158,9 @@ def resolve_spec(key: str, spec, robots: int, catalog: Mapping[str, Vector] | No
     if not _is_sequence(spec):
         raise ModelError(f"{key} must be {_allowed(catalog, robots)}; got {spec!r}")
     if len(spec) != robots:
-        raise ModelError(f"{key} must list one personality per robot of the team ({robots}), got {len(spec)}: {_plain(spec)!r}")
+        raise ModelError(
+            f"{key} must list one personality per robot of the team ({robots}), got {len(spec)}: {_plain(spec)!r}"
+        )
     return tuple(_entry(f"{key}[{i}]", e, catalog, robots) for i, e in enumerate(spec))
 
 

@@ -40,7 +40,13 @@ def _factor_groups(doc: dict) -> str:
     ]
     for g in f["groups"]:
         held = ", ".join(f"{k}={v}" for k, v in g["held"].items() if k in _SHOWN_HELD) or "nothing else varies"
-        lines += ["", f"### {g['factor']} ({held})", "", f"| {g['factor']} | Case | n | Last-epoch ED |", "|---|---|---:|---:|"]
+        lines += [
+            "",
+            f"### {g['factor']} ({held})",
+            "",
+            f"| {g['factor']} | Case | n | Last-epoch ED |",
+            "|---|---|---:|---:|",
+        ]
         for level in g["levels"]:
             mean = "-" if level["mean"] is None else signed(level["mean"])
             lines.append(f"| {level['value']} | {level['case']} | {level['n']} | {mean} |")

@@ -206,7 +206,9 @@ def test_report_tables_are_the_learners():
     assert PREFERENCES == {k: v for k, v in personality.PERSONALITIES.items() if k != "none"}
     for role in ACTIONS:
         for name in (*PREFERENCES, "none"):
-            learner = personality.reward_factors({r: [[name]] for r in ACTIONS}, torch.float64, robots_per_team=1)[role][0, 0, 0]
+            learner = personality.reward_factors({r: [[name]] for r in ACTIONS}, torch.float64, robots_per_team=1)[
+                role
+            ][0, 0, 0]
             assert reward_factors(role, name) == tuple(int(x) for x in learner)
 
 
