@@ -138,7 +138,8 @@ def test_partial_sweep_draws_what_it_can(tmp_path):
     out = tmp_path / "out"
     md = make_report(root, out).read_text()
     doc = json.loads((out / "report.json").read_text())
-    assert sorted(p.name for p in out.glob("*.png")) == ["fig4.png", "fig5.png", "fig6.png", "fig9.png"]
+    assert sorted(p.name for p in out.glob("fig*.png")) == ["fig4.png", "fig5.png", "fig6.png", "fig9.png"]
+    assert (out / "curves.png").is_file()  # every case, paper or not
     assert doc["figures"]["fig7"] is None and doc["figures"]["fig8"] is None
     assert "Figure 7: Study II, driver: not drawn" in md and "case 21 (learning, driver TS)" in md
     assert "Figure 8: Study II, gunner: not drawn" in md and "case 20 (learning, gunner FN)" in md
