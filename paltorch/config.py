@@ -29,6 +29,7 @@ from paltorch.pal.models import (
     ModelError,
     check_catalog,
     check_tallies,
+    check_vector,
     paper_catalog,
     resolve_spec,
     role_spec,
@@ -62,9 +63,7 @@ class ArenaSettings:
     dtype: str = "float64"  # float64 (trace-exact) or float32
     device: str = "cpu"  # torch device
     robocode_names: bool = True  # the static opponent uses Robocode 1.9.3.9's robot names
-    backend: str | None = (
-        None  # engine: numba (compiled, CPU), torch (batched tensors, CUDA), pymunk; None: numba on CPU
-    )
+    backend: str | None = None  # engine: numba (compiled, CPU), torch (batched tensors, CUDA), pymunk; None: numba on CPU
 
 
 @dataclass
@@ -259,7 +258,10 @@ class TrainConfig:
     def single_case(self) -> CaseSettings:
         """The case composed from ``opponent``, ``commander``, ``driver`` and ``gunner``."""
         catalog = self.catalog()
-        roles = {role: role_spec(n.name, n.A, n.robots, catalog) for role in ROLES for n in [getattr(self, role)]}
+        roles = {}
+        for role in ROLES:
+            node = getattr(self, role)
+            roles[role] = role_spec(node.name, node.A, node.robots, catalog)
         opponent = {f"opponent_{role}": _plain(getattr(self.opponent, role)) for role in ROLES}
         return CaseSettings(self.opponent.name, **roles, **opponent)
 
@@ -330,8 +332,6 @@ def _model(key: str, spec, robots: int, catalog, vector: bool = False) -> None:
         return
     try:
         if vector:
-            from paltorch.pal.models import check_vector
-
             check_vector(key, spec)
         else:
             resolve_spec(key, spec, robots, catalog)
