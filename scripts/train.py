@@ -47,7 +47,18 @@ def app(cfg: DictConfig) -> float | None:
         )
     if result.turns:
         print(f"{result.turns:,} battle-turns in {result.seconds:.1f} s ({result.turns_per_second:,.0f}/s)")
+    print(next_steps(result.run_dir, result.cases[0].folder))
     return result.cases[0].last_epoch_ed if len(result.cases) == 1 else None
+
+
+def next_steps(run_dir: Path, case_dir: Path) -> str:
+    """Where the results are and the commands that look at them."""
+    return "\n".join([
+        f"results in {run_dir}; next:",
+        f"  tensorboard --logdir {run_dir}",
+        f"  python scripts/report.py {run_dir}",
+        f"  python scripts/replay.py {case_dir}",
+    ])  # fmt: skip
 
 
 def main() -> None:

@@ -88,6 +88,7 @@ def test_single_run_and_tensorboard_files(tmp_path):
     out = sh([*TRAIN, "debug=fast", "commander=FN", f"hydra.run.dir={tmp_path}"])
     assert out.returncode == 0, out.stderr[-3000:]
     assert "static-C_FN-D_none-G_none: last-epoch team ED" in out.stdout
+    assert f"tensorboard --logdir {tmp_path}" in out.stdout and f"scripts/report.py {tmp_path}" in out.stdout
     for name in ("case.json", "metrics.npz", "qtables.pt", "checkpoint.pt", "run.json", ".hydra/config.yaml"):
         assert (tmp_path / name).exists(), name
     assert len(list(tmp_path.glob("events.out.tfevents.*"))) == 2  # curves + the hparams session

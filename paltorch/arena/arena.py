@@ -64,10 +64,10 @@ def new_state(
 ) -> ArenaState:
     """A started arena (round 0, t = 0) with per-battle settings.
 
-    Args:
-        width, height, gun_cooling_rate: ``[B]`` float. inactivity_time, round_tail_turns,
-        seed, battle_id: ``[B]`` int64. team: ``[B, N]`` int64 ids in [0, N). is_leader,
-        is_droid, present: ``[B, N]`` bool. positions: ``[B, N, 3]`` or None (see start_round).
+    Per battle: ``width``, ``height``, ``gun_cooling_rate`` ``[B]`` float; ``inactivity_time``,
+    ``round_tail_turns``, ``seed``, ``battle_id`` ``[B]`` int64. Per robot: ``team`` ``[B, N]`` int64
+    ids in [0, N); ``is_leader``, ``is_droid``, ``present`` ``[B, N]`` bool. ``positions``:
+    ``[B, N, 3]`` or None (see start_round).
     """
     b, n = team.shape
     device = team.device

@@ -55,8 +55,9 @@ class BattleEnv(EnvBase):
         opponent: ``"static"``, ``"learning"``, or one of them per battle.
         tactics: ``Tactics`` or a mapping of its keys (DESIGN [A] defaults).
         robots_per_team: R (the paper: 5). Robot 0 of each team is its leader.
-        width, height, gun_cooling_rate, inactivity_time, round_tail_turns: the arena
-            (``ArenaConfig``; the paper: Robocode defaults, no tail).
+        width: the arena's width, and likewise ``height``, ``gun_cooling_rate``,
+            ``inactivity_time``, ``round_tail_turns`` (``ArenaConfig``; the paper: Robocode
+            defaults, no tail).
         max_round_turns: cut a round after this many turns (``truncated``); None = never.
         dtype: ``"float64"`` (trace-exact arena) or ``"float32"``.
         device: torch device.

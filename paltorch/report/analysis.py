@@ -62,9 +62,10 @@ def figure_members(cases: list[Case]) -> tuple[dict[str, dict[str, Case]], list[
 
 
 def sweep_info(sweep_dir: Path, cases: list[Case], skipped: list[Path], duplicates: list[str]) -> dict:
-    """What was read: the path, the number of cases and the (usually single) P, Q and epoch length."""
+    """What was read: the path (as given, so that a report names no folder of the machine that made it),
+    the number of cases and the (usually single) P, Q and epoch length."""
     return {
-        "path": str(sweep_dir.resolve()),
+        "path": str(sweep_dir),
         "n_cases": len(cases),
         "replications": sorted({c.replications for c in cases}),
         "rounds": sorted({c.rounds for c in cases}),
