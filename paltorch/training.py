@@ -71,6 +71,33 @@ class RunResult:
         return self.turns / self.seconds if self.seconds > 0 else float("nan")
 
 
+COMPILE_NOTICE_AFTER_S = 3.0  # a first call slower than this is compiling (a cached start takes about a second)
+COMPILE_NOTICE = (
+    "compiling the compiled engine's kernels: the first run on a machine takes about 1.5 minutes for it "
+    "(2 cores); later runs load them from numba's cache in seconds"
+)
+
+
+class _CompileNotice:
+    """Says once, on stderr, that the kernels are being compiled, if the first calls into the
+    compiled engine (the env's reset, the loop's first call) take longer than a cached start does."""
+
+    def __init__(self, enabled: bool) -> None:
+        self._timer = threading.Timer(COMPILE_NOTICE_AFTER_S, self._say) if enabled else None
+        if self._timer is not None:
+            self._timer.daemon = True
+            self._timer.start()
+
+    @staticmethod
+    def _say() -> None:
+        print(COMPILE_NOTICE, file=sys.stderr, flush=True)
+
+    def done(self) -> None:
+        if self._timer is not None:
+            self._timer.cancel()
+            self._timer = None
+
+
 class RunInterrupted(RuntimeError):
     """SIGINT / SIGTERM stopped the run after writing a valid checkpoint."""
 
@@ -200,6 +227,7 @@ def run(cfg: TrainConfig) -> RunResult:
     e = cfg.experiment
     loop_name = check_loop(cfg.training.loop, cfg.arena.backend or default_backend(cfg.arena.device))
     batch = CaseBatch(cfg.cases(), e.replications)
+    compiled = (cfg.arena.backend or default_backend(cfg.arena.device)) == "numba"
     if resuming:
         state = load_checkpoint(run_dir)
         stored = _composition(_with_defaults(state["config"], _comparable(TrainConfig())))
@@ -212,9 +240,11 @@ def run(cfg: TrainConfig) -> RunResult:
         logged, turns_before = state["logged_rounds"], state["turns"]
         if read_status(run_dir).get("status") == "finished":
             return _summaries(run_dir, batch, rec, cfg, 0, 0.0, True)
+        notice = _CompileNotice(compiled)
     else:
         run_dir.mkdir(parents=True, exist_ok=True)
         a = cfg.arena
+        notice = _CompileNotice(compiled)
         env, policy, learner = build(
             batch.num_battles, batch.opponents(), batch.personalities(0),
             alpha=cfg.learner.alpha, gamma=cfg.learner.gamma, epsilon=cfg.learner.epsilon, seed=cfg.seed,
@@ -261,6 +291,7 @@ def run(cfg: TrainConfig) -> RunResult:
         with _StopSignals() as stop, torch.no_grad():
             while remaining:
                 played, ended = loop.play()
+                notice.done()
                 turns += played
                 if ended:
                     remaining = bool(rec.active.any())
@@ -295,6 +326,7 @@ def run(cfg: TrainConfig) -> RunResult:
             write_json(run_dir / RUN_FILE, {**status, "status": "failed"})
         raise
     finally:
+        notice.done()
         for w in writers:
             w.close()
 

@@ -268,3 +268,16 @@ def test_bad_values_name_the_key(tmp_path):
     with pytest.raises(ConfigError, match="commander=FN has no effect with experiment=paper"):
         run(config(tmp_path, commander={"name": "FN"}, experiment={"name": "paper", "cases": [{"opponent": "static"}]}))
     assert not any(tmp_path.iterdir())  # nothing written
+
+
+def test_a_slow_first_call_says_it_is_compiling(tmp_path, monkeypatch, capsys):
+    """One line on stderr when the first calls into the compiled engine take longer than a cached
+    start (here: any time at all), and none when they are quick."""
+    import paltorch.training as training
+
+    monkeypatch.setattr(training, "COMPILE_NOTICE_AFTER_S", 0.0)
+    run(config(tmp_path / "slow"))
+    assert capsys.readouterr().err.count(training.COMPILE_NOTICE) == 1
+    monkeypatch.setattr(training, "COMPILE_NOTICE_AFTER_S", 600.0)
+    run(config(tmp_path / "quick"))
+    assert training.COMPILE_NOTICE not in capsys.readouterr().err
