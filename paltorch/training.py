@@ -73,7 +73,7 @@ class RunResult:
 
 COMPILE_NOTICE_AFTER_S = 3.0  # a first call slower than this is compiling (a cached start takes about a second)
 COMPILE_NOTICE = (
-    "compiling the compiled engine's kernels: the first run on a machine takes about 1.5 minutes for it "
+    "compiling the compiled engine's kernels: the first run on a machine takes about 2 minutes for it "
     "(2 cores); later runs load them from numba's cache in seconds"
 )
 

@@ -185,6 +185,7 @@ def command_runs(tmp_path_factory) -> dict:
     return {key: (out, where[key]) for key, out in zip(where, runs, strict=True)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("k", range(len(COMMANDS)), ids=[" ".join(c) for c in COMMANDS])
 def test_the_documented_command_lines(command_runs, k):
     (fused, a), (torchrl, b) = command_runs[k, "fused"], command_runs[k, "torchrl"]
@@ -205,6 +206,7 @@ def test_the_documented_command_lines(command_runs, k):
     assert info["name"] in fused.stdout
 
 
+@pytest.mark.slow
 def test_the_hparams_row_carries_the_composition(command_runs):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
     from tensorboard.plugins.hparams import plugin_data_pb2

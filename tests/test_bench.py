@@ -7,6 +7,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
+pytestmark = pytest.mark.slow  # heavy: in CI and the full run, not in `-m "not slow"`
+
 ROOT = Path(__file__).resolve().parents[1]
 
 

@@ -11,6 +11,8 @@ import pytest
 from paltorch.conformance import BACKENDS, format_reports, load_trace, run_conformance
 from tests.cli_runs import run_many
 
+pytestmark = pytest.mark.slow  # heavy: in CI and the full run, not in `-m "not slow"`
+
 ROOT = Path(__file__).resolve().parents[1]
 TRACE_DIR = ROOT / "tests" / "data" / "robocode"
 TRACES = sorted(p.stem for p in TRACE_DIR.glob("*.json"))

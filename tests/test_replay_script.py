@@ -31,6 +31,7 @@ def debug_run(tmp_path_factory) -> Path:
     return run_dir
 
 
+@pytest.mark.slow
 def test_training_logs_the_battle_clip(debug_run):
     acc = EventAccumulator(str(debug_run), size_guidance={"images": 0})
     acc.Reload()
@@ -41,6 +42,7 @@ def test_training_logs_the_battle_clip(debug_run):
     assert gif.format == "GIF" and gif.n_frames > 5  # every 2nd turn of a round of up to 60 turns
 
 
+@pytest.mark.slow
 def test_replay_writes_a_gif(debug_run, tmp_path):
     out = tmp_path / "round.gif"
     run = sh("scripts/replay.py", str(debug_run), "--replication", "1", "--out", str(out), "--max-turns", "30",

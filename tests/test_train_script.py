@@ -84,6 +84,7 @@ def test_report_on_the_sweep(paper24_sweep, tmp_path):
     assert "ANOVA" in text and "Welch" in text and "static-C_FN-D_none-G_none" in text
 
 
+@pytest.mark.slow
 def test_single_run_and_tensorboard_files(tmp_path):
     out = sh([*TRAIN, "debug=fast", "commander=FN", f"hydra.run.dir={tmp_path}"])
     assert out.returncode == 0, out.stderr[-3000:]
@@ -94,6 +95,7 @@ def test_single_run_and_tensorboard_files(tmp_path):
     assert len(list(tmp_path.glob("events.out.tfevents.*"))) == 2  # curves + the hparams session
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("launcher", ["basic", "submitit_local"])
 def test_multirun(tmp_path, launcher):
     extra = ["hydra/launcher=submitit_local", "hydra.launcher.timeout_min=10"] if launcher != "basic" else []
@@ -147,6 +149,7 @@ def bad_input_runs(tmp_path_factory) -> list[tuple]:
     return list(zip(runs, run_dirs, strict=True))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("k", range(len(BAD_INPUT)), ids=[" ".join(a) for a, _ in BAD_INPUT])
 def test_bad_input_is_one_line(bad_input_runs, k):
     (out, run_dir), message = bad_input_runs[k], BAD_INPUT[k][1]

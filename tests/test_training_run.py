@@ -193,6 +193,7 @@ def test_fused_loop_interrupted_then_resumed_equals_uninterrupted(tmp_path, refe
     assert ed_curve(tmp_path) == ed_curve(reference)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("loop", ["torchrl", "fused"])
 def test_killed_run_resumes_from_its_last_checkpoint(tmp_path, reference, loop):
     """SIGKILL (no clean stop): no results, a loadable checkpoint, and resume gives the same numbers."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import fields
 
+import pytest
 import torch
 
 from paltorch.arena import Arena, ArenaConfig, ArenaState, Commands
@@ -27,6 +28,7 @@ def _assert_equal_states(a: ArenaState, b: ArenaState) -> None:
         assert torch.equal(getattr(a, f.name), getattr(b, f.name)), f.name
 
 
+@pytest.mark.slow
 def test_n_battles_of_one_equal_one_batch_of_n():
     b = 6
     pool = random_commands(b, 10, torch.Generator().manual_seed(3), "cpu", torch.float64)

@@ -353,6 +353,7 @@ def check_scenes(scenes: list[dict], geometry: PymunkGeometry | None = None) -> 
 # --- tests -------------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_backends_agree_on_random_scenes():
     """300 seeded scenes (60 of each kind) x 50 turns: identical events and states to 1e-9."""
     scenes = make_scenes(60, seed=20261212, turns=50)
@@ -361,6 +362,7 @@ def test_backends_agree_on_random_scenes():
     assert worst <= TOLERANCE
 
 
+@pytest.mark.slow
 def test_backends_agree_on_a_long_crowded_battle():
     """Eight robots, 300 turns: rams, wall hits and deaths accumulate."""
     r = random.Random(7)
@@ -456,6 +458,7 @@ def _scenes(draw) -> dict:
     return {"field": (418, 418), "robots": robots, "bullets": bullets, "seed": draw(st.integers(0, 1000)), "turns": 20}
 
 
+@pytest.mark.slow
 @hypothesis.settings(max_examples=12, deadline=None, derandomize=True, database=None)
 @hypothesis.given(_scenes())
 def test_backends_agree_hypothesis(scene):

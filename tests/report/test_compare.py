@@ -136,6 +136,7 @@ def run_cli(*args: str) -> subprocess.CompletedProcess:
     )
 
 
+@pytest.mark.slow
 def test_cli(tmp_path):
     a = write_paper_sweep(tmp_path / "a", cases=[1, 2, 3, 4])
     b = write_paper_sweep(tmp_path / "b", cases=[1, 2, 3, 4], design=FLAT)

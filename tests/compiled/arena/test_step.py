@@ -214,6 +214,7 @@ def _compare_random_battles(tally: Tally, num_battles: int, seed: int, turns: in
     return failures
 
 
+@pytest.mark.slow
 def test_random_battles_agree_turn_by_turn():
     """Random battles (10 robots, two teams of five with leaders, and free-for-all on a small field)."""
     tally, failures = Tally(), []

@@ -29,6 +29,8 @@ from paltorch.compiled.robots import sample_team as compiled
 from paltorch.envs import BattleEnv
 from paltorch.robots.programs import NUM_ACTIONS, ROLES
 
+pytestmark = pytest.mark.slow  # heavy: in CI and the full run, not in `-m "not slow"`
+
 B = 6
 # each command value and the flag under which the engine reads it
 VALUE_FLAGS = {
