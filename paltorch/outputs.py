@@ -3,6 +3,8 @@
 A run folder holds ``run.json`` (status: running, interrupted, failed or finished), ``checkpoint.pt``
 (everything needed to continue) and, once finished, one case folder per case (the run folder itself
 for a single case) with ``case.json``, ``metrics.npz``, ``qtables.pt`` and TensorBoard event files.
+Every file is data only: JSON, npz, or ``torch.save`` of tensors, lists, dicts and scalars, read with
+``torch.load(..., weights_only=True)``, so opening a run folder made by someone else runs no code.
 Results appear only when a case is complete: a failed or interrupted run leaves no half-written
 results, only its last valid checkpoint.
 """
@@ -12,6 +14,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import pickle
 from collections.abc import Callable
 from pathlib import Path
 
@@ -23,7 +26,11 @@ CHECKPOINT_FILE = "checkpoint.pt"
 CASE_FILE = "case.json"
 METRICS_FILE = "metrics.npz"
 QTABLES_FILE = "qtables.pt"
-CHECKPOINT_FORMAT = 1
+CHECKPOINT_FORMAT = 2  # 2: tensors and scalars by path (paltorch.state); 1 was a pickle of the run's objects
+
+
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be used: damaged, truncated, of another format, or a pickle."""
 
 
 def atomic_write(path: Path, write: Callable[[io.BufferedWriter], None]) -> None:
@@ -53,15 +60,33 @@ def read_status(run_dir: Path) -> dict | None:
 
 
 def save_checkpoint(run_dir: Path, state: dict) -> None:
-    """Pickles ``state`` (env, policy, learner, recorder, loop state) with ``torch.save``."""
+    """Writes ``state`` (plain data: tensors, lists, dicts, scalars) with ``torch.save``."""
     atomic_write(Path(run_dir) / CHECKPOINT_FILE, lambda f: torch.save({"format": CHECKPOINT_FORMAT, **state}, f))
 
 
 def load_checkpoint(run_dir: Path) -> dict:
-    """The state saved by ``save_checkpoint``. Only load checkpoints you wrote: they are pickles."""
-    state = torch.load(Path(run_dir) / CHECKPOINT_FILE, weights_only=False)
-    if state.get("format") != CHECKPOINT_FORMAT:
-        raise ValueError(f"checkpoint format {state.get('format')!r} is not {CHECKPOINT_FORMAT}")
+    """The state saved by ``save_checkpoint``, read with ``weights_only=True`` (no code runs).
+
+    Raises:
+        CheckpointError: one line naming the file: a pickle of the run's objects (the format before
+            2, refused unopened), a damaged or truncated file, or another format.
+    """
+    path = Path(run_dir) / CHECKPOINT_FILE
+    try:
+        state = torch.load(path, weights_only=True, map_location="cpu")
+    except pickle.UnpicklingError as exc:
+        if "weights_only" in str(exc) or "Weights only" in str(exc):
+            raise CheckpointError(
+                f"{path} is a pickle of Python objects (a paltorch checkpoint before format {CHECKPOINT_FORMAT}, or "
+                "not paltorch's): it is not opened, since loading it could run code; start the run again"
+            ) from None
+        raise CheckpointError(f"{path} is damaged ({type(exc).__name__}: {str(exc).splitlines()[0]})") from None
+    except Exception as exc:  # a truncated or foreign file: zip, EOF and runtime errors
+        first = str(exc).splitlines()[0] if str(exc) else ""
+        raise CheckpointError(f"{path} is damaged or truncated ({type(exc).__name__}: {first})") from None
+    if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
+        found = state.get("format") if isinstance(state, dict) else type(state).__name__
+        raise CheckpointError(f"{path} has checkpoint format {found!r}, not {CHECKPOINT_FORMAT}")
     return state
 
 

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import torch
+from tensordict import TensorDict
 from torch import Tensor
 
 from paltorch.arena.config import default_backend
@@ -33,6 +34,7 @@ from paltorch.metrics.tensorboard import CaseWriter
 from paltorch.outputs import (
     CHECKPOINT_FILE,
     RUN_FILE,
+    CheckpointError,
     load_checkpoint,
     read_status,
     save_checkpoint,
@@ -43,6 +45,7 @@ from paltorch.pal.models import resolve_spec, robot_labels
 from paltorch.pal.personality import ROLES
 from paltorch.replay import CLIP_FPS, battle_clips
 from paltorch.robots.tactics import Tactics
+from paltorch.state import StateMismatch, load_state, state_of
 
 
 # ---------------------------------------------------------------------------------------- run(cfg)
@@ -200,6 +203,33 @@ def _run_dir(cfg: TrainConfig) -> tuple[Path, bool]:
     return run_dir, False
 
 
+def _build_run(cfg: TrainConfig, batch: CaseBatch):
+    """The env, policy, learner and round recorder of a run, before its first reset."""
+    a, e = cfg.arena, cfg.experiment
+    env, policy, learner = build(
+        batch.num_battles, batch.opponents(), batch.personalities(0),
+        alpha=cfg.learner.alpha, gamma=cfg.learner.gamma, epsilon=cfg.learner.epsilon, seed=cfg.seed,
+        reward_adjustment=cfg.learner.reward_adjustment, opponent_personality=batch.personalities(1),
+        tallies=cfg.tally_rows(), personalities=cfg.catalog(),
+        tactics=Tactics(**dataclasses.asdict(cfg.tactics)), battle_ids=batch.battle_ids(),
+        robots_per_team=a.robots_per_team, width=a.width, height=a.height, gun_cooling_rate=a.gun_cooling_rate,
+        inactivity_time=a.inactivity_time, round_tail_turns=a.round_tail_turns, max_round_turns=a.max_round_turns,
+        dtype=a.dtype, device=a.device, robocode_names=a.robocode_names, backend=a.backend,
+    )  # fmt: skip
+    rec = RoundRecorder(batch.num_battles, e.rounds, 2, a.robots_per_team, env.base_env.float_dtype, env.device)
+    return env, policy, learner, rec
+
+
+def _run_objects(env, policy, learner, rec) -> dict:
+    """The objects whose state a checkpoint holds (``paltorch.state``), by name."""
+    return {"env": env, "policy": policy, "learner": learner, "recorder": rec}
+
+
+def _td_of(saved: dict, env) -> TensorDict:
+    """The TorchRL loop's current TensorDict from its checkpoint form."""
+    return TensorDict(saved["data"], batch_size=saved["batch_size"], device=env.device)
+
+
 def _case_dir(run_dir: Path, batch: CaseBatch, case: CaseSettings) -> Path:
     return run_dir if len(batch.cases) == 1 else run_dir / case.name
 
@@ -229,33 +259,32 @@ def run(cfg: TrainConfig) -> RunResult:
     batch = CaseBatch(cfg.cases(), e.replications)
     compiled = (cfg.arena.backend or default_backend(cfg.arena.device)) == "numba"
     if resuming:
-        state = load_checkpoint(run_dir)
+        try:
+            state = load_checkpoint(run_dir)
+        except CheckpointError as exc:
+            raise ConfigError(f"resume: {exc}") from None
         stored = _composition(_with_defaults(state["config"], _comparable(TrainConfig())))
         now = _composition(_comparable(cfg))
         if now != stored:
             diff = _first_difference(now, stored)
             raise ConfigError(f"resume: the run in {str(run_dir)!r} has a different config ({diff})")
-        env, policy, learner, td, rec = (state[k] for k in ("env", "policy", "learner", "td", "recorder"))
-        env.transform.per_robot(env.base_env.robots_per_team)  # a checkpoint of per-team factors
+        notice = _CompileNotice(compiled)
+        env, policy, learner, rec = _build_run(cfg, batch)
+        td = env.reset()
+        try:
+            load_state(_run_objects(env, policy, learner, rec), state["tensors"], state["values"])
+            td = _td_of(state["td"], env) if state["td"] is not None else td
+        except (StateMismatch, KeyError, TypeError) as exc:
+            notice.done()
+            raise ConfigError(f"resume: {run_dir / CHECKPOINT_FILE} does not fit this run ({exc})") from None
         logged, turns_before = state["logged_rounds"], state["turns"]
         if read_status(run_dir).get("status") == "finished":
+            notice.done()
             return _summaries(run_dir, batch, rec, cfg, 0, 0.0, True)
-        notice = _CompileNotice(compiled)
     else:
         run_dir.mkdir(parents=True, exist_ok=True)
-        a = cfg.arena
         notice = _CompileNotice(compiled)
-        env, policy, learner = build(
-            batch.num_battles, batch.opponents(), batch.personalities(0),
-            alpha=cfg.learner.alpha, gamma=cfg.learner.gamma, epsilon=cfg.learner.epsilon, seed=cfg.seed,
-            reward_adjustment=cfg.learner.reward_adjustment, opponent_personality=batch.personalities(1),
-            tallies=cfg.tally_rows(), personalities=cfg.catalog(),
-            tactics=Tactics(**dataclasses.asdict(cfg.tactics)), battle_ids=batch.battle_ids(),
-            robots_per_team=a.robots_per_team, width=a.width, height=a.height, gun_cooling_rate=a.gun_cooling_rate,
-            inactivity_time=a.inactivity_time, round_tail_turns=a.round_tail_turns, max_round_turns=a.max_round_turns,
-            dtype=a.dtype, device=a.device, robocode_names=a.robocode_names, backend=a.backend,
-        )  # fmt: skip
-        rec = RoundRecorder(batch.num_battles, e.rounds, 2, a.robots_per_team, env.base_env.float_dtype, env.device)
+        env, policy, learner, rec = _build_run(cfg, batch)
         td = env.reset()
         logged, turns_before = [0] * len(batch.cases), 0
     writers = []
@@ -269,9 +298,12 @@ def run(cfg: TrainConfig) -> RunResult:
         for w in writers:
             w.flush()
         now = [w.logged_rounds for w in writers] if writers else logged
+        tensors, values = state_of(_run_objects(env, policy, learner, rec))
+        loop_td = loop.checkpoint_td()
         save_checkpoint(run_dir, {
-            "config": _comparable(cfg), "env": env, "policy": policy, "learner": learner, "td": loop.checkpoint_td(),
-            "recorder": rec, "logged_rounds": now, "turns": turns_before + turns,
+            "config": _comparable(cfg), "tensors": tensors, "values": values,
+            "td": None if loop_td is None else {"batch_size": list(loop_td.batch_size), "data": loop_td.to_dict()},
+            "logged_rounds": now, "turns": turns_before + turns,
         })  # fmt: skip
         write_json(run_dir / RUN_FILE, {
             "status": status, "cases": [c.name for c in batch.cases], "replications": e.replications,

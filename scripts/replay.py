@@ -94,7 +94,7 @@ def load_case(args: argparse.Namespace) -> tuple[Path, dict, dict[str, torch.Ten
     folder = cases[args.case]
     try:
         info = json.loads((folder / CASE_FILE).read_text())
-        tables = torch.load(folder / QTABLES_FILE, map_location="cpu")
+        tables = torch.load(folder / QTABLES_FILE, map_location="cpu", weights_only=True)
         for key in ("opponent", "arena", "tactics", "seed", *ROLES):
             info[key]  # noqa: B018 - fail here, with the folder named, if case.json lacks a key
         reps = tables[ROLES[0]].shape[0]

@@ -215,7 +215,7 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path, reference, loop):
     proc.wait()
     assert read_status(tmp_path)["status"] == "running"
     assert not (tmp_path / "metrics.npz").exists() and not (tmp_path / "case.json").exists()
-    assert load_checkpoint(tmp_path)["recorder"].done_rounds.min() >= 1
+    assert load_checkpoint(tmp_path)["tensors"]["recorder/done_rounds"].min() >= 1
     extra = {"opponent": {"name": "learning"}, "commander": {"name": "FN"}, "training": {"loop": loop}}
     run(config(tmp_path, resume=True, **extra))
     assert_same(results(tmp_path), results(reference))

@@ -60,18 +60,6 @@ class PersonalityReward(Transform):
         if "adjustment" not in self.__dict__:  # pickled before reward_adjustment existed: the paper's Eq. 3
             self._set_adjustment("scale", {r: getattr(self, f"factor_{r}") for r in ROLES})
 
-    def per_robot(self, robots_per_team: int) -> None:
-        """Factors of a transform pickled when they were per team (``[B, T, A]``), made per robot
-        (``[B, T, R, A]``, every robot its team's): for resuming such a checkpoint."""
-        if getattr(self, f"factor_{ROLES[0]}").dim() == 4:
-            return
-        factors = {}
-        for role in ROLES:
-            f = getattr(self, f"factor_{role}")  # [B, T, A]
-            factors[role] = f[:, :, None, :].expand(-1, -1, robots_per_team, -1).contiguous()  # [B, T, R, A]
-            setattr(self, f"factor_{role}", factors[role])
-        self._set_adjustment(self.adjustment, factors)
-
     def factor(self, role: str, action: Tensor, which: str = "factor") -> Tensor:
         """``action [B, ..., T, R] -> [B, ..., T, R]`` Eq. 3 factor of each agent's action
         (``which="loss_factor"``: the factor of a negative base reward)."""

@@ -15,7 +15,7 @@ from paltorch.pal.models import (
     role_spec,
     spec_label,
 )
-from paltorch.pal.personality import PERSONALITIES, ROLES, TALLIES, reward_factors
+from paltorch.pal.personality import PERSONALITIES, TALLIES, reward_factors
 from paltorch.pal.transforms import PersonalityReward
 
 CATALOG = paper_catalog()
@@ -110,18 +110,6 @@ def test_transform_applies_each_robots_factor():
                           robots_per_team=3)  # fmt: skip
     f = t.factor("commander", torch.zeros(1, 2, 3, dtype=torch.int64))  # action 0 of every agent
     assert f.tolist() == [[[3.0, 1.0, 1.0], [1.0, 1.0, 1.0]]]
-
-
-def test_a_per_team_transform_becomes_per_robot():
-    """A transform pickled when the factors were ``[B, T, A]`` (a checkpoint of an older run)."""
-    t = PersonalityReward({r: [["FN", "TS"]] for r in ROLES}, robots_per_team=1, adjustment="bonus")
-    new = PersonalityReward({r: [["FN", "TS"]] for r in ROLES}, robots_per_team=4, adjustment="bonus")
-    for r in ROLES:
-        t.register_buffer(f"factor_{r}", getattr(t, f"factor_{r}")[:, :, 0].clone())  # [B, T, A]
-    t.per_robot(4)
-    for r in ROLES:
-        assert torch.equal(getattr(t, f"factor_{r}"), getattr(new, f"factor_{r}"))
-        assert torch.equal(getattr(t, f"loss_factor_{r}"), getattr(new, f"loss_factor_{r}"))
 
 
 def test_case_names():
