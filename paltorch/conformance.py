@@ -523,13 +523,15 @@ def _compare_rows(rep: _Replay, i: int, snap: dict, tol: float) -> None:
             )
 
 
-def _record_events(rep: _Replay, i: int, t: int, ev, state, alive0: list[bool], decided_now: bool, before) -> None:
+def _record_events(rep: _Replay, i: int, t: int, ev, state, alive0: list[bool], decided_now: bool, before,
+                   halted: bool = False) -> None:  # fmt: skip
     """Turns battle ``i``'s TurnEvents of turn ``t`` into Robocode-like per-robot events and notes the turn's
-    order effects (``before``: the snapshot before the turn)."""
+    order effects (``before``: the snapshot before the turn). ``halted``: the robots' programs were
+    stopped in the round tail (spec 14.2): they get no events, but their bullets fly on and are recorded."""
     nb = len(rep.bots)
     names = rep.names
     r = rep.round
-    running = [alive0[j] for j in range(nb)]
+    running = [alive0[j] and not halted for j in range(nb)]
     out = rep.events
 
     def add(j: int, typ: str, **fields_) -> None:
@@ -712,8 +714,9 @@ def run_conformance(paths: list[str | Path], tolerance: float = 1e-9, backend: s
             if rep.finished:
                 continue
             d = state.decided_turn[i].item()
-            if d < 0 or now[i] <= d + ROUND_TAIL_HALT_TURNS:
-                _record_events(rep, i, now[i], ev_lists, st_lists, alive0[i], decided_now[i] and not was_over[i], snap)
+            halted = d >= 0 and now[i] > d + ROUND_TAIL_HALT_TURNS  # programs stopped: no events (spec 10.5)
+            _record_events(rep, i, now[i], ev_lists, st_lists, alive0[i], decided_now[i] and not was_over[i], snap,
+                           halted)  # fmt: skip
         restart = torch.zeros(b, dtype=torch.bool)
         for i, rep in enumerate(replays):
             if rep.finished:

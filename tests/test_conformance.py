@@ -30,7 +30,7 @@ def reports(request):
 
 
 def test_all_public_traces_are_here():
-    assert len(TRACES) == 16 and TRACES[0].startswith("a_") and TRACES[-1].startswith("p_")
+    assert len(TRACES) == 17 and TRACES[0].startswith("a_") and TRACES[-1].startswith("q_")
 
 
 @pytest.mark.parametrize("name", TRACES)
