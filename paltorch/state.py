@@ -125,8 +125,10 @@ def load_state(objects: dict[str, Any], tensors: dict[str, Tensor], values: dict
                 continue
             if isinstance(parent, tuple) or parent is None:  # a constant of the config (namedtuples are immutable)
                 raise StateMismatch(f"{path} is {value!r} in the checkpoint, {current!r} now")
-            if isinstance(parent, (dict, list)):
-                parent[int(name) if isinstance(parent, list) else name] = type(current)(value) if current is not None and value is not None else value
+            if isinstance(parent, list):
+                parent[int(name)] = value
+            elif isinstance(parent, dict):
+                parent[name] = value
             else:
                 setattr(parent, name, value)
     extra = (set(tensors) | set(values)) - used
