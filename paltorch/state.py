@@ -89,12 +89,15 @@ def state_of(objects: dict[str, Any]) -> tuple[dict[str, Tensor], dict[str, Any]
     return tensors, values
 
 
-def load_state(objects: dict[str, Any], tensors: dict[str, Tensor], values: dict[str, Any]) -> None:
+def load_state(
+    objects: dict[str, Any], tensors: dict[str, Tensor], values: dict[str, Any], strict: bool = True
+) -> None:
     """Copies saved ``tensors`` and ``values`` into ``objects`` (built like the saved ones), in place.
 
     Raises:
         StateMismatch: a path of the objects is missing from the saved state or has another shape
-            or dtype (another config, or a damaged file); or the saved state has paths the objects lack.
+            or dtype (another config, or a damaged file); or (``strict``) the saved state has paths
+            the objects lack.
     """
     used = set()
     seen: set[int] = set()
@@ -132,5 +135,5 @@ def load_state(objects: dict[str, Any], tensors: dict[str, Tensor], values: dict
             else:
                 setattr(parent, name, value)
     extra = (set(tensors) | set(values)) - used
-    if extra:
+    if strict and extra:
         raise StateMismatch(f"the checkpoint holds {len(extra)} values these objects lack, e.g. {sorted(extra)[0]}")

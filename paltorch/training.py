@@ -205,7 +205,7 @@ def _run_dir(cfg: TrainConfig) -> tuple[Path, bool]:
 
 def _build_run(cfg: TrainConfig, batch: CaseBatch):
     """The env, policy, learner and round recorder of a run, before its first reset."""
-    a, e = cfg.arena, cfg.experiment
+    a = cfg.arena
     env, policy, learner = build(
         batch.num_battles, batch.opponents(), batch.personalities(0),
         alpha=cfg.learner.alpha, gamma=cfg.learner.gamma, epsilon=cfg.learner.epsilon, seed=cfg.seed,
@@ -216,8 +216,22 @@ def _build_run(cfg: TrainConfig, batch: CaseBatch):
         inactivity_time=a.inactivity_time, round_tail_turns=a.round_tail_turns, max_round_turns=a.max_round_turns,
         dtype=a.dtype, device=a.device, robocode_names=a.robocode_names, backend=a.backend,
     )  # fmt: skip
-    rec = RoundRecorder(batch.num_battles, e.rounds, 2, a.robots_per_team, env.base_env.float_dtype, env.device)
-    return env, policy, learner, rec
+    return env, policy, learner, _recorder(cfg, batch)
+
+
+def _recorder(cfg: TrainConfig, batch: CaseBatch) -> RoundRecorder:
+    """The run's round recorder (as ``_build_run`` makes it)."""
+    dtype = torch.float64 if cfg.arena.dtype == "float64" else torch.float32
+    a = cfg.arena
+    return RoundRecorder(batch.num_battles, cfg.experiment.rounds, 2, a.robots_per_team, dtype, torch.device(a.device))
+
+
+def _restore(run_dir: Path, objects: dict, state: dict, strict: bool = True) -> None:
+    """``load_state`` of a checkpoint into ``objects``; a checkpoint that does not fit is a ``ConfigError``."""
+    try:
+        load_state(objects, state["tensors"], state["values"], strict=strict)
+    except (StateMismatch, KeyError, TypeError) as exc:
+        raise ConfigError(f"resume: {run_dir / CHECKPOINT_FILE} does not fit this run ({exc})") from None
 
 
 def _run_objects(env, policy, learner, rec) -> dict:
@@ -255,9 +269,10 @@ def run(cfg: TrainConfig) -> RunResult:
         torch.set_num_threads(cfg.threads)
     set_threads(torch.get_num_threads())  # the compiled engine follows torch (a joblib worker's 1 included)
     e = cfg.experiment
-    loop_name = check_loop(cfg.training.loop, cfg.arena.backend or default_backend(cfg.arena.device))
+    backend = cfg.arena.backend or default_backend(cfg.arena.device)
+    loop_name = check_loop(cfg.training.loop, backend)
     batch = CaseBatch(cfg.cases(), e.replications)
-    compiled = (cfg.arena.backend or default_backend(cfg.arena.device)) == "numba"
+    compiled = backend == "numba"
     if resuming:
         try:
             state = load_checkpoint(run_dir)
@@ -268,19 +283,20 @@ def run(cfg: TrainConfig) -> RunResult:
         if now != stored:
             diff = _first_difference(now, stored)
             raise ConfigError(f"resume: the run in {str(run_dir)!r} has a different config ({diff})")
+        logged, turns_before = state["logged_rounds"], state["turns"]
+        if read_status(run_dir).get("status") == "finished":  # nothing to play: the recorder is enough
+            rec = _recorder(cfg, batch)
+            _restore(run_dir, {"recorder": rec}, state, strict=False)
+            return _summaries(run_dir, batch, rec, cfg, 0, 0.0, True)
         notice = _CompileNotice(compiled)
         env, policy, learner, rec = _build_run(cfg, batch)
         td = env.reset()
         try:
-            load_state(_run_objects(env, policy, learner, rec), state["tensors"], state["values"])
-            td = _td_of(state["td"], env) if state["td"] is not None else td
-        except (StateMismatch, KeyError, TypeError) as exc:
+            _restore(run_dir, _run_objects(env, policy, learner, rec), state)
+        except ConfigError:
             notice.done()
-            raise ConfigError(f"resume: {run_dir / CHECKPOINT_FILE} does not fit this run ({exc})") from None
-        logged, turns_before = state["logged_rounds"], state["turns"]
-        if read_status(run_dir).get("status") == "finished":
-            notice.done()
-            return _summaries(run_dir, batch, rec, cfg, 0, 0.0, True)
+            raise
+        td = _td_of(state["td"], env) if state["td"] is not None else td
     else:
         run_dir.mkdir(parents=True, exist_ok=True)
         notice = _CompileNotice(compiled)
