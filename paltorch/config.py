@@ -31,6 +31,7 @@ from paltorch.pal.models import (
     check_tallies,
     check_vector,
     paper_catalog,
+    plain,
     resolve_spec,
     role_spec,
     spec_label,
@@ -74,9 +75,6 @@ class RoleSettings:
     name: str = "none"  # a personality of the catalog (``personalities``): none, TS, TN, FS, FN or the user's
     A: list[Any] | None = None  # preference vector (A_S, A_N, A_T, A_F), entries >= 0; the file of ``name`` sets it
     robots: list[Any] | None = None  # one personality (name or vector) per robot, robot 0 the leader; null: all ``A``
-
-
-PersonalitySettings = RoleSettings  # the name of this schema before per-robot teams
 
 
 @dataclass
@@ -262,7 +260,7 @@ class TrainConfig:
         for role in ROLES:
             node = getattr(self, role)
             roles[role] = role_spec(node.name, node.A, node.robots, catalog)
-        opponent = {f"opponent_{role}": _plain(getattr(self.opponent, role)) for role in ROLES}
+        opponent = {f"opponent_{role}": plain(getattr(self.opponent, role)) for role in ROLES}
         return CaseSettings(self.opponent.name, **roles, **opponent)
 
     def catalog(self) -> dict[str, tuple[float, ...]]:
@@ -302,13 +300,6 @@ def _build(cls: type, values, prefix: str):
             value = [_build(CaseSettings, v, f"{prefix}cases[{i}].") for i, v in enumerate(value or [])]
         kwargs[name] = value
     return cls(**kwargs)
-
-
-def _plain(value):
-    """Lists for tuples (a spec as it would come from a config file)."""
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    return value
 
 
 def _integer(key: str, value, low: int) -> None:

@@ -87,18 +87,18 @@ def check_tallies(
         rows, n = tallies[role], NUM_ACTIONS[role]
         if not _is_sequence(rows) or len(rows) != n or not all(is_vector(r) and len(r) == 4 for r in rows):
             raise ModelError(
-                f"{key}.{role} must be {n} rows (one per action) of 4 numbers [S, N, T, F], got {_plain(rows)!r}"
+                f"{key}.{role} must be {n} rows (one per action) of 4 numbers [S, N, T, F], got {plain(rows)!r}"
             )
         if not all(math.isfinite(x) and x >= 0 for r in rows for x in r):
-            raise ModelError(f"{key}.{role} must have entries >= 0, got {_plain(rows)!r}")
+            raise ModelError(f"{key}.{role} must have entries >= 0, got {plain(rows)!r}")
         out[role] = tuple(tuple(float(x) for x in r) for r in rows)
     return out
 
 
-def _plain(value):
-    """Lists and numbers for messages (OmegaConf containers print as their Python values)."""
+def plain(value):
+    """Lists for any sequence (tuples, OmegaConf lists), recursively: a spec as a config file spells it."""
     if _is_sequence(value):
-        return [_plain(v) for v in value]
+        return [plain(v) for v in value]
     return value
 
 
@@ -147,7 +147,7 @@ def _entry(key: str, entry, catalog: Mapping[str, Vector], robots: int) -> Vecto
         return catalog[entry]
     if is_vector(entry):
         return check_vector(key, entry)
-    raise ModelError(f"{key} must be {_allowed(catalog, robots)}; got {_plain(entry)!r}")
+    raise ModelError(f"{key} must be {_allowed(catalog, robots)}; got {plain(entry)!r}")
 
 
 def resolve_spec(key: str, spec, robots: int, catalog: Mapping[str, Vector] | None = None) -> tuple[Vector, ...]:
@@ -159,7 +159,7 @@ def resolve_spec(key: str, spec, robots: int, catalog: Mapping[str, Vector] | No
         raise ModelError(f"{key} must be {_allowed(catalog, robots)}; got {spec!r}")
     if len(spec) != robots:
         raise ModelError(
-            f"{key} must list one personality per robot of the team ({robots}), got {len(spec)}: {_plain(spec)!r}"
+            f"{key} must list one personality per robot of the team ({robots}), got {len(spec)}: {plain(spec)!r}"
         )
     return tuple(_entry(f"{key}[{i}]", e, catalog, robots) for i, e in enumerate(spec))
 
