@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import signal
+import subprocess
 import sys
 import threading
 import time
@@ -83,22 +84,48 @@ COMPILE_NOTICE = (
 
 class _CompileNotice:
     """Says once, on stderr, that the kernels are being compiled, if the first calls into the
-    compiled engine (the env's reset, the loop's first call) take longer than a cached start does."""
+    compiled engine (the env's reset, the loop's first call) take longer than a cached start does.
 
-    def __init__(self, enabled: bool) -> None:
+    ``warm``: warm-up parts (``paltorch.compiled.warmup``) that the run needs later (the env step of
+    the end-of-run battle clip). When the notice fires, a subprocess compiles them into numba's cache
+    on the second core while this process compiles the loop's kernel on the first; ``wait`` waits
+    for it before they are used (a failed or missing warm-up only means they compile then)."""
+
+    def __init__(self, enabled: bool, warm: tuple[str, ...] = ()) -> None:
+        self._warm = warm
+        self._warmer: subprocess.Popen | None = None
         self._timer = threading.Timer(COMPILE_NOTICE_AFTER_S, self._say) if enabled else None
         if self._timer is not None:
             self._timer.daemon = True
             self._timer.start()
 
-    @staticmethod
-    def _say() -> None:
+    def _say(self) -> None:
         print(COMPILE_NOTICE, file=sys.stderr, flush=True)
+        if self._warm:
+            cmd = [sys.executable, "-m", "paltorch.compiled.warmup", "--part", ",".join(self._warm)]
+            self._warmer = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
     def done(self) -> None:
+        """The loop's first call returned: no notice after this."""
         if self._timer is not None:
             self._timer.cancel()
             self._timer = None
+
+    def wait(self, timeout: float = 900.0) -> None:
+        """Waits for the warm-up subprocess, if one runs."""
+        if self._warmer is not None:
+            try:
+                self._warmer.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self._warmer.kill()
+            self._warmer = None
+
+    def stop(self) -> None:
+        """Ends everything started (an interrupted or failed run)."""
+        self.done()
+        if self._warmer is not None and self._warmer.poll() is None:
+            self._warmer.kill()
+        self.wait()
 
 
 class RunInterrupted(RuntimeError):
@@ -273,6 +300,8 @@ def run(cfg: TrainConfig) -> RunResult:
     loop_name = check_loop(cfg.training.loop, backend)
     batch = CaseBatch(cfg.cases(), e.replications)
     compiled = backend == "numba"
+    # the end-of-run battle clip steps a BattleEnv: its kernel compiles beside the fused loop's
+    warm = ("env",) if compiled and loop_name == "fused" and cfg.logger.tensorboard and cfg.logger.battle_clip else ()
     if resuming:
         try:
             state = load_checkpoint(run_dir)
@@ -288,18 +317,18 @@ def run(cfg: TrainConfig) -> RunResult:
             rec = _recorder(cfg, batch)
             _restore(run_dir, {"recorder": rec}, state, strict=False)
             return _summaries(run_dir, batch, rec, cfg, 0, 0.0, True)
-        notice = _CompileNotice(compiled)
+        notice = _CompileNotice(compiled, warm)
         env, policy, learner, rec = _build_run(cfg, batch)
         td = env.reset()
         try:
             _restore(run_dir, _run_objects(env, policy, learner, rec), state)
         except ConfigError:
-            notice.done()
+            notice.stop()
             raise
         td = _td_of(state["td"], env) if state["td"] is not None else td
     else:
         run_dir.mkdir(parents=True, exist_ok=True)
-        notice = _CompileNotice(compiled)
+        notice = _CompileNotice(compiled, warm)
         env, policy, learner, rec = _build_run(cfg, batch)
         td = env.reset()
         logged, turns_before = [0] * len(batch.cases), 0
@@ -363,6 +392,7 @@ def run(cfg: TrainConfig) -> RunResult:
         bar.close()
         seconds = time.monotonic() - start
         checkpoint("running")
+        notice.wait()
         result = _finish(run_dir, batch, rec, learner, writers, cfg, turns, seconds, resuming)
         checkpoint("finished")
         return result
@@ -374,7 +404,7 @@ def run(cfg: TrainConfig) -> RunResult:
             write_json(run_dir / RUN_FILE, {**status, "status": "failed"})
         raise
     finally:
-        notice.done()
+        notice.stop()
         for w in writers:
             w.close()
 

@@ -20,21 +20,25 @@ import numpy as np
 import torch
 
 PARTS = ("fused", "engine")  # run in two processes at once, they compile on two cores (the test session does)
+EXTRA_PARTS = ("env",)  # env: BattleEnv's reset and step only (a subset of engine; a training run's clip needs it)
 
 
 def warm(parts: tuple[str, ...] = PARTS) -> float:
     """Runs every compiled kernel of ``parts`` once; returns the seconds it took.
 
     ``fused``: a reset env and the fused training loop; ``engine``: the arena kernels, then the env's
-    step and partial reset (its reset kernel is usually in the cache by then, from ``fused``)."""
+    step and partial reset (its reset kernel is usually in the cache by then, from ``fused``);
+    ``env``: the env's step and partial reset alone."""
     t0 = time.perf_counter()
     for part in parts:
-        if part not in PARTS:
-            raise ValueError(f"part must be one of {list(PARTS)}, got {part!r}")
+        if part not in PARTS + EXTRA_PARTS:
+            raise ValueError(f"part must be one of {list(PARTS + EXTRA_PARTS)}, got {part!r}")
     if "fused" in parts:
         _warm_fused()
     if "engine" in parts:
         _warm_engine()
+    elif "env" in parts:
+        _warm_env()
     return time.perf_counter() - t0
 
 
@@ -52,8 +56,6 @@ def _warm_engine() -> None:
     from paltorch.arena import Arena, ArenaConfig, Commands
     from paltorch.compiled import layout
     from paltorch.compiled.arena import make_scratch, start_round_state, start_rounds, step_battles, step_state
-    from paltorch.envs import BattleEnv
-    from paltorch.robots.programs import ROLES
 
     state = Arena(ArenaConfig(num_battles=2)).reset()
     st, b, n, k = layout.arena_arrays(state), 2, state.num_robots, state.bullet_active.shape[1]
@@ -61,6 +63,13 @@ def _warm_engine() -> None:
     start_rounds(st, np.ones(b, np.bool_), np.full((b, n, 3), np.nan), False)
     state, _ = step_state(state, Commands.idle(b, n))
     start_round_state(state, torch.tensor([True, False]))
+    _warm_env()
+
+
+def _warm_env() -> None:
+    from paltorch.envs import BattleEnv
+    from paltorch.robots.programs import ROLES
+
     env = BattleEnv(num_battles=2, opponent=["static", "learning"], backend="numba", max_round_turns=3)
     td = env.reset()
     for _ in range(4):  # the third turn truncates the round: a partial reset follows
@@ -71,7 +80,11 @@ def _warm_engine() -> None:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description="Compiles (or loads from numba's cache) the compiled engine's kernels.")
-    p.add_argument("--part", default=",".join(PARTS), help=f"comma list of {', '.join(PARTS)} (default: all)")
+    p.add_argument(
+        "--part",
+        default=",".join(PARTS),
+        help=f"comma list of {', '.join(PARTS + EXTRA_PARTS)} (default: {', '.join(PARTS)})",
+    )
     parts = tuple(p.parse_args(argv).part.split(","))
     try:
         seconds = warm(parts)
