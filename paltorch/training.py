@@ -75,7 +75,6 @@ class RunResult:
         return self.turns / self.seconds if self.seconds > 0 else float("nan")
 
 
-COMPILE_NOTICE_AFTER_S = 3.0  # a first call slower than this is compiling (a cached start takes about a second)
 COMPILE_NOTICE = (
     "compiling the compiled engine's kernels: the first run on a machine takes about 2 minutes for it "
     "(2 cores); later runs load them from numba's cache in seconds"
@@ -83,33 +82,26 @@ COMPILE_NOTICE = (
 
 
 class _CompileNotice:
-    """Says once, on stderr, that the kernels are being compiled, if the first calls into the
-    compiled engine (the env's reset, the loop's first call) take longer than a cached start does.
+    """Says once, on stderr, that the kernels are being compiled, when numba's cache has no fresh
+    entry for the kernels the run calls first (``paltorch.compiled.warmup.cold_kernels``).
 
-    ``warm``: warm-up parts (``paltorch.compiled.warmup``) that the run needs later (the env step of
-    the end-of-run battle clip). When the notice fires, a subprocess compiles them into numba's cache
-    on the second core while this process compiles the loop's kernel on the first; ``wait`` waits
-    for it before they are used (a failed or missing warm-up only means they compile then)."""
+    ``warm``: the run draws the end-of-run battle clip, which steps a ``BattleEnv``: if that kernel is
+    not cached either, a subprocess (``python -m paltorch.compiled.warmup --part env``) compiles it
+    into the cache on the second core while this process compiles the loop's kernel on the first;
+    ``wait`` waits for it before the clip (a failed warm-up only means the clip compiles it then)."""
 
-    def __init__(self, enabled: bool, warm: tuple[str, ...] = ()) -> None:
-        self._warm = warm
+    def __init__(self, loop: str | None, warm: bool = False) -> None:
         self._warmer: subprocess.Popen | None = None
-        self._timer = threading.Timer(COMPILE_NOTICE_AFTER_S, self._say) if enabled else None
-        if self._timer is not None:
-            self._timer.daemon = True
-            self._timer.start()
+        if loop is None:  # not the compiled engine
+            return
+        from paltorch.compiled.warmup import cold_kernels
 
-    def _say(self) -> None:
-        print(COMPILE_NOTICE, file=sys.stderr, flush=True)
-        if self._warm:
-            cmd = [sys.executable, "-m", "paltorch.compiled.warmup", "--part", ",".join(self._warm)]
-            self._warmer = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-
-    def done(self) -> None:
-        """The loop's first call returned: no notice after this."""
-        if self._timer is not None:
-            self._timer.cancel()
-            self._timer = None
+        cold = cold_kernels(loop)
+        if cold & {"reset", "loop"}:
+            print(COMPILE_NOTICE, file=sys.stderr, flush=True)
+            if warm and loop == "fused" and "env" in cold:
+                cmd = [sys.executable, "-m", "paltorch.compiled.warmup", "--part", "env"]
+                self._warmer = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
     def wait(self, timeout: float = 900.0) -> None:
         """Waits for the warm-up subprocess, if one runs."""
@@ -121,8 +113,7 @@ class _CompileNotice:
             self._warmer = None
 
     def stop(self) -> None:
-        """Ends everything started (an interrupted or failed run)."""
-        self.done()
+        """Ends the warm-up subprocess, if one still runs (an interrupted or failed run)."""
         if self._warmer is not None and self._warmer.poll() is None:
             self._warmer.kill()
         self.wait()
@@ -299,9 +290,8 @@ def run(cfg: TrainConfig) -> RunResult:
     backend = cfg.arena.backend or default_backend(cfg.arena.device)
     loop_name = check_loop(cfg.training.loop, backend)
     batch = CaseBatch(cfg.cases(), e.replications)
-    compiled = backend == "numba"
-    # the end-of-run battle clip steps a BattleEnv: its kernel compiles beside the fused loop's
-    warm = ("env",) if compiled and loop_name == "fused" and cfg.logger.tensorboard and cfg.logger.battle_clip else ()
+    compiled_loop = loop_name if backend == "numba" else None  # the compiled engine's kernels are used
+    clip = bool(cfg.logger.tensorboard and cfg.logger.battle_clip)  # the end-of-run clip steps a BattleEnv
     if resuming:
         try:
             state = load_checkpoint(run_dir)
@@ -317,7 +307,7 @@ def run(cfg: TrainConfig) -> RunResult:
             rec = _recorder(cfg, batch)
             _restore(run_dir, {"recorder": rec}, state, strict=False)
             return _summaries(run_dir, batch, rec, cfg, 0, 0.0, True)
-        notice = _CompileNotice(compiled, warm)
+        notice = _CompileNotice(compiled_loop, clip)
         env, policy, learner, rec = _build_run(cfg, batch)
         td = env.reset()
         try:
@@ -328,7 +318,7 @@ def run(cfg: TrainConfig) -> RunResult:
         td = _td_of(state["td"], env) if state["td"] is not None else td
     else:
         run_dir.mkdir(parents=True, exist_ok=True)
-        notice = _CompileNotice(compiled, warm)
+        notice = _CompileNotice(compiled_loop, clip)
         env, policy, learner, rec = _build_run(cfg, batch)
         td = env.reset()
         logged, turns_before = [0] * len(batch.cases), 0
@@ -368,7 +358,6 @@ def run(cfg: TrainConfig) -> RunResult:
         with _StopSignals() as stop, torch.no_grad():
             while remaining:
                 played, ended = loop.play()
-                notice.done()
                 turns += played
                 if ended:
                     remaining = bool(rec.active.any())

@@ -271,14 +271,15 @@ def test_bad_values_name_the_key(tmp_path):
     assert not any(tmp_path.iterdir())  # nothing written
 
 
-def test_a_slow_first_call_says_it_is_compiling(tmp_path, monkeypatch, capsys):
-    """One line on stderr when the first calls into the compiled engine take longer than a cached
-    start (here: any time at all), and none when they are quick."""
+def test_a_run_whose_kernels_are_not_cached_says_it_is_compiling(tmp_path, monkeypatch, capsys):
+    """One line on stderr when numba's cache lacks the run's first kernels, none when it has them
+    (the test session warmed the cache: nothing is cold)."""
+    import paltorch.compiled.warmup as warmup
     import paltorch.training as training
 
-    monkeypatch.setattr(training, "COMPILE_NOTICE_AFTER_S", 0.0)
-    run(config(tmp_path / "slow"))
-    assert capsys.readouterr().err.count(training.COMPILE_NOTICE) == 1
-    monkeypatch.setattr(training, "COMPILE_NOTICE_AFTER_S", 600.0)
-    run(config(tmp_path / "quick"))
+    assert warmup.cold_kernels("fused") == set() and warmup.cold_kernels("torchrl") == set()
+    run(config(tmp_path / "cached"))
     assert training.COMPILE_NOTICE not in capsys.readouterr().err
+    monkeypatch.setattr(warmup, "cold_kernels", lambda loop: {"loop"})
+    run(config(tmp_path / "cold"))
+    assert capsys.readouterr().err.count(training.COMPILE_NOTICE) == 1

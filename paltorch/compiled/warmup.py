@@ -42,6 +42,21 @@ def warm(parts: tuple[str, ...] = PARTS) -> float:
     return time.perf_counter() - t0
 
 
+def cold_kernels(loop: str) -> set[str]:
+    """Which of a training run's kernels numba would compile now (no fresh entry in its cache):
+    ``reset`` (the env's reset), ``loop`` (the fused loop, or the env's step for the TorchRL loop)
+    and ``env`` (the env's step). Read from numba's cache index; empty when that cannot be read."""
+    from paltorch.compiled import engine
+    from paltorch.compiled import loop as fused
+
+    kernels = {"reset": engine._reset_range, "env": engine._step_range}
+    kernels["loop"] = fused._play_range if loop == "fused" else engine._step_range
+    try:
+        return {name for name, k in kernels.items() if not k.signatures and not k._cache._cache_file._load_index()}
+    except Exception:  # noqa: BLE001  (numba's cache internals: no notice rather than a failed run)
+        return set()
+
+
 def _warm_fused() -> None:
     from paltorch.learning import build
     from paltorch.loops.fused_loop import FusedLoop
