@@ -275,8 +275,12 @@ def _progress(cfg: TrainConfig, initial: int):
     )  # fmt: skip
 
 
-def run(cfg: TrainConfig) -> RunResult:
+def run(cfg: TrainConfig, warm_clip: bool = False) -> RunResult:
     """Runs (or resumes) every case of ``cfg`` as one batch and writes the per-case outputs.
+
+    ``warm_clip``: when the kernels are not in numba's cache, compile the end-of-run battle clip's
+    env step in a subprocess beside the loop's kernel (``scripts/train.py`` does: a first run on a
+    2-core machine then uses both cores for the compile).
 
     Raises ``ConfigError`` for bad input (before anything is written) and ``RunInterrupted`` after
     SIGINT / SIGTERM (with a valid checkpoint written).
@@ -291,7 +295,7 @@ def run(cfg: TrainConfig) -> RunResult:
     loop_name = check_loop(cfg.training.loop, backend)
     batch = CaseBatch(cfg.cases(), e.replications)
     compiled_loop = loop_name if backend == "numba" else None  # the compiled engine's kernels are used
-    clip = bool(cfg.logger.tensorboard and cfg.logger.battle_clip)  # the end-of-run clip steps a BattleEnv
+    clip = warm_clip and bool(cfg.logger.tensorboard and cfg.logger.battle_clip)  # the clip steps a BattleEnv
     if resuming:
         try:
             state = load_checkpoint(run_dir)

@@ -34,7 +34,7 @@ def app(cfg: DictConfig) -> float | None:
     from paltorch.training import RunInterrupted, run
 
     try:
-        result = run(OmegaConf.to_object(cfg))
+        result = run(OmegaConf.to_object(cfg), warm_clip=True)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(2)
