@@ -32,23 +32,21 @@ def case_name(*, _root_) -> str:
     config does not validate (``paltorch.config.validate`` then stops the run with the reason)."""
     from omegaconf import OmegaConf
 
-    from paltorch.config import RoleSettings, TrainConfig
+    from paltorch.config import OpponentSettings, RoleSettings, TrainConfig
     from paltorch.pal.models import resolve_spec
 
     try:
         values = {key: OmegaConf.to_container(_root_[key], resolve=True) for key in ("opponent", *ROLE_GROUPS)}
-        catalog = OmegaConf.to_container(_root_["personalities"], resolve=True)
-        cfg = TrainConfig(personalities=catalog)
-        for role in ROLE_GROUPS:
-            setattr(cfg, role, RoleSettings(**values[role]))
-        cfg.opponent.name = values["opponent"]["name"]
-        for role in ROLE_GROUPS:
-            setattr(cfg.opponent, role, values["opponent"].get(role, "none"))
-        case = cfg.single_case()
+        cfg = TrainConfig(
+            personalities=OmegaConf.to_container(_root_["personalities"], resolve=True),
+            opponent=OpponentSettings(**values["opponent"]),
+            **{role: RoleSettings(**values[role]) for role in ROLE_GROUPS},
+        )
+        case, catalog = cfg.single_case(), cfg.catalog()
         robots = int(_root_["arena"]["robots_per_team"])
         for team in (0, 1):
             for role, spec in case.specs(team).items():
-                resolve_spec(role, spec, robots, cfg.catalog())
+                resolve_spec(role, spec, robots, catalog)
         return case.name
     except Exception:  # noqa: BLE001  (validate() reports the problem in one line)
         return "invalid"

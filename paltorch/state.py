@@ -56,9 +56,13 @@ def _children(obj) -> Iterator[tuple[str, Any]]:
         yield from vars(obj).items()
 
 
+def _is_leaf(obj) -> bool:
+    return isinstance(obj, (Tensor, np.ndarray, np.generic, *SCALARS))
+
+
 def _walk(obj, path: str, seen: set[int]) -> Iterator[tuple[str, Any, Any, Any]]:
     """(path, leaf, parent, name) of every leaf below ``obj``; each object is entered once."""
-    if isinstance(obj, (Tensor, np.ndarray, np.generic)) or isinstance(obj, SCALARS):
+    if _is_leaf(obj):
         yield path, obj, None, None
         return
     if id(obj) in seen:
@@ -66,7 +70,7 @@ def _walk(obj, path: str, seen: set[int]) -> Iterator[tuple[str, Any, Any, Any]]
     seen.add(id(obj))
     for name, child in _children(obj):
         sub = f"{path}/{name}" if path else name
-        if isinstance(child, (Tensor, np.ndarray, np.generic)) or isinstance(child, SCALARS):
+        if _is_leaf(child):
             yield sub, child, obj, name
         else:
             yield from _walk(child, sub, seen)
