@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from paltorch.report.analysis import _test
 from paltorch.report.curves import case_epochs
 from paltorch.report.errors import ReportError
 from paltorch.report.load import Case
@@ -76,7 +77,7 @@ def one_factor_groups(cases: list[Case], rel) -> list[dict]:
                      "mean": _mean(values[level])}
                     for level, c in members.items()
                 ],
-                "anova": None if test is None else _asdict(test),
+                "anova": _test(test),
             })  # fmt: skip
     return out
 
@@ -108,7 +109,7 @@ def against_baseline(cases: list[Case], base: Case, rel) -> dict:
         a = last_epoch(case)
         test = welch(a, b) if a.size >= 2 and b.size >= 2 else None
         rows.append({"case": case.name, "path": rel(case.path), "n": int(a.size), "mean": _mean(a),
-                     "welch": None if test is None else _asdict(test)})  # fmt: skip
+                     "welch": _test(test)})  # fmt: skip
     return {"case": base.name, "path": rel(base.path), "n": int(b.size), "mean": _mean(b), "tests": rows}
 
 
@@ -128,13 +129,3 @@ def analyse_factors(sweep_dir: Path, cases: list[Case], baseline: str | None) ->
 
 def _mean(values: np.ndarray) -> float | None:
     return float(values.mean()) if values.size else None
-
-
-def _asdict(result) -> dict:
-    import dataclasses
-
-    out = {}
-    for k, v in dataclasses.asdict(result).items():
-        v = v.item() if hasattr(v, "item") else v
-        out[k] = v if not isinstance(v, float) or np.isfinite(v) else None
-    return out
