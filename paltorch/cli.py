@@ -42,10 +42,11 @@ def _nested_keys(cls: type, prefix: str = "") -> dict[str, str]:
     return out
 
 
-def check_overrides(argv: list[str], conf_dir: Path) -> str | None:
-    """The first problem with the group choices / top-level keys in ``argv``, or None."""
-    top = {f.name for f in dataclasses.fields(TrainConfig)}
-    leaves = _nested_keys(TrainConfig)
+def check_overrides(argv: list[str], conf_dir: Path, schema: type = TrainConfig, groups: tuple = GROUPS) -> str | None:
+    """The first problem with the group choices / top-level keys in ``argv``, or None (``schema``:
+    the app's config class; ``groups``: its config groups)."""
+    top = {f.name for f in dataclasses.fields(schema)}
+    leaves = _nested_keys(schema)
     for arg in argv:
         if arg.startswith("-") or "=" not in arg:
             continue
@@ -53,7 +54,7 @@ def check_overrides(argv: list[str], conf_dir: Path) -> str | None:
         key = key.lstrip("+~")
         if key.startswith("hydra") or "/" in key:
             continue
-        if key in GROUPS:
+        if key in groups:
             options = group_options(conf_dir, key)
             if value.startswith(("glob(", "range(", "choice(", "interval(", "sort(", "shuffle(")) or value == "null":
                 continue
@@ -62,6 +63,6 @@ def check_overrides(argv: list[str], conf_dir: Path) -> str | None:
                     return f"{key}={choice}: allowed values are {', '.join(options)}"
         elif "." not in key and key not in top:
             hint = f"; did you mean {leaves[key]}?" if key in leaves else ""
-            allowed = ", ".join(sorted(top | set(GROUPS)))
+            allowed = ", ".join(sorted(top | set(groups)))
             return f"{key} is not a config key{hint} (top-level keys and groups: {allowed})"
     return None

@@ -195,6 +195,21 @@ PAPER_CASES: dict[tuple[str, str | None, str], int] = {
 
 
 @dataclass
+class TeamSettings:
+    """One PAL team of a crossplay (``experiment.teams``): a name and the spec of each role (a
+    personality, a vector or one per robot, as ``CaseSettings``')."""
+
+    name: str | None = None  # the team's name in the matrix; None: its label, e.g. C_FN-D_none-G_none
+    commander: Any = "none"
+    driver: Any = "none"
+    gunner: Any = "none"
+
+    def label(self) -> str:
+        """``name``, or the roles' labels (``C_FN-D_none-G_none``)."""
+        return self.name or "-".join(f"{role[0].upper()}_{spec_label(getattr(self, role))}" for role in ROLES)
+
+
+@dataclass
 class ExperimentSettings:
     """What is run: replications x rounds of one or several cases (``conf/experiment``)."""
 
@@ -203,6 +218,16 @@ class ExperimentSettings:
     rounds: int = PAPER_ROUNDS  # rounds per battle
     epoch_rounds: int = EPOCH_ROUNDS  # rounds per epoch of the learning curve
     cases: list[CaseSettings] = field(default_factory=list)  # several cases in one batch; empty: single
+    teams: list[TeamSettings] = field(default_factory=list)  # a crossplay: every ordered pair of these teams,
+    # both learning, as the cases of one batch (``crossplay_cases``); empty: no crossplay
+
+    def crossplay_cases(self) -> list[CaseSettings]:
+        """The cases of a crossplay: team ``i`` (the PAL side, team 0) against team ``j`` (the
+        learning opponent, team 1) for every ``i != j``, row-major: each pair plays on both sides."""
+        return [
+            CaseSettings("learning", a.commander, a.driver, a.gunner, b.commander, b.driver, b.gunner)
+            for i, a in enumerate(self.teams) for j, b in enumerate(self.teams) if i != j
+        ]  # fmt: skip
 
 
 @dataclass
@@ -251,6 +276,8 @@ class TrainConfig:
 
     def cases(self) -> list[CaseSettings]:
         """The cases of the run, in batch order."""
+        if self.experiment.teams:
+            return self.experiment.crossplay_cases()
         return list(self.experiment.cases) if self.experiment.cases else [self.single_case()]
 
     def single_case(self) -> CaseSettings:
@@ -298,6 +325,8 @@ def _build(cls: type, values, prefix: str):
             value = _build(kind, value, f"{prefix}{name}.")
         elif name == "cases" and cls is ExperimentSettings:
             value = [_build(CaseSettings, v, f"{prefix}cases[{i}].") for i, v in enumerate(value or [])]
+        elif name == "teams" and cls is ExperimentSettings:
+            value = [_build(TeamSettings, v, f"{prefix}teams[{i}].") for i, v in enumerate(value or [])]
         kwargs[name] = value
     return cls(**kwargs)
 
@@ -328,6 +357,36 @@ def _model(key: str, spec, robots: int, catalog, vector: bool = False) -> None:
             resolve_spec(key, spec, robots, catalog)
     except ModelError as exc:
         raise ConfigError(str(exc)) from None
+
+
+MIN_CROSSPLAY_TEAMS = 2  # a round robin needs two teams
+
+
+def _check_teams(e: ExperimentSettings, robots: int, catalog) -> None:
+    """A crossplay's teams: at least two, each a valid composition, no two alike, no ``cases`` beside."""
+    if e.cases:
+        raise ConfigError(
+            f"experiment={e.name} sets both experiment.cases and experiment.teams; a crossplay takes teams only"
+        )
+    if isinstance(e.teams, (str, dict)) or len(e.teams) < MIN_CROSSPLAY_TEAMS:
+        raise ConfigError(
+            f"experiment.teams must list at least {MIN_CROSSPLAY_TEAMS} teams for a crossplay, got {len(e.teams)}"
+        )
+    labels, vectors = set(), {}
+    for i, team in enumerate(e.teams):
+        key = f"experiment.teams[{i}]"
+        if team.name is not None and (not isinstance(team.name, str) or not team.name):
+            raise ConfigError(f"{key}.name must be a non-empty string or null, got {team.name!r}")
+        try:
+            resolved = tuple(resolve_spec(f"{key}.{role}", getattr(team, role), robots, catalog) for role in ROLES)
+        except ModelError as exc:
+            raise ConfigError(str(exc)) from None
+        if team.label() in labels:
+            raise ConfigError(f"{key} repeats the team name {team.label()!r}; each team must appear once")
+        if resolved in vectors:
+            raise ConfigError(f"{key} has the same composition as experiment.teams[{vectors[resolved]}]")
+        labels.add(team.label())
+        vectors[resolved] = i
 
 
 def validate(cfg: TrainConfig) -> TrainConfig:
@@ -399,7 +458,9 @@ def validate(cfg: TrainConfig) -> TrainConfig:
     _integer("experiment.epoch_rounds", e.epoch_rounds, 1)
     if e.epoch_rounds > e.rounds:
         raise ConfigError(f"experiment.epoch_rounds must be <= experiment.rounds ({e.rounds}), got {e.epoch_rounds}")
-    if e.cases:
+    if e.teams:
+        _check_teams(e, r, catalog)
+    if e.cases or e.teams:
         single = cfg.single_case()
         for role in (*ROLES, *OPPONENT_ROLES):
             if single.label(role) != "none":
@@ -409,7 +470,7 @@ def validate(cfg: TrainConfig) -> TrainConfig:
                     "personalities (edit experiment.cases, or use a single case)"
                 )
     names = set()
-    for i, case in enumerate(cfg.cases()):
+    for i, case in enumerate([] if e.teams else cfg.cases()):
         key = f"experiment.cases[{i}]" if e.cases else None
         if key is not None:
             _choice(f"{key}.opponent", case.opponent, OPPONENTS)

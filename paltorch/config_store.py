@@ -52,9 +52,10 @@ def case_name(*, _root_) -> str:
         return "invalid"
 
 
-def register_configs(conf_dir: str | Path | None = None) -> None:
-    """The schema (with ``conf_dir``'s personality files as the catalog), the role options of
-    personality files that have no role file, and the ``case_name`` resolver."""
+def register_configs(conf_dir: str | Path | None = None, schema: type | None = None) -> None:
+    """The schema (``schema``, default ``TrainConfig``; ``scripts/tune.py`` gives ``TuneConfig``), with
+    ``conf_dir``'s personality files as the catalog, the role options of personality files that
+    have no role file, and the ``case_name`` resolver."""
     from hydra.core.config_store import ConfigStore
     from omegaconf import OmegaConf
 
@@ -71,6 +72,6 @@ def register_configs(conf_dir: str | Path | None = None) -> None:
                 if not (Path(conf_dir) / role / f"{name}.yaml").is_file():
                     store.store(group=role, name=name, node={"defaults": [f"/personality/{name}@_here_", "_self_"],
                                                               "robots": None})  # fmt: skip
-    store.store(name="train_schema", node=TrainConfig(personalities=catalog))
+    store.store(name="train_schema", node=(schema or TrainConfig)(personalities=catalog))
     if not OmegaConf.has_resolver("case_name"):
         OmegaConf.register_new_resolver("case_name", case_name)

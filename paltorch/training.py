@@ -52,12 +52,17 @@ from paltorch.state import StateMismatch, load_state, state_of
 # ---------------------------------------------------------------------------------------- run(cfg)
 @dataclass
 class CaseSummary:
-    """Where a case's results are and its last-epoch team ED (mean and s.e. over replications)."""
+    """Where a case's results are and its last-epoch team ED (mean and s.e. over replications),
+    with the last epoch of every replication (battle): team ED of both teams and the PAL team's win
+    rate (the fraction of the epoch's rounds it won), ``[reps]`` each."""
 
     name: str
     folder: Path
     last_epoch_ed: float
     last_epoch_ed_se: float
+    battle_ed: tuple[float, ...] = ()
+    battle_opponent_ed: tuple[float, ...] = ()
+    battle_win_rate: tuple[float, ...] = ()
 
 
 @dataclass
@@ -440,7 +445,24 @@ def _finish(run_dir, batch, rec, learner, writers, cfg, turns, seconds, resumed)
             "tactics": dataclasses.asdict(cfg.tactics), "battle_turns_of_run": turns, "seconds_of_run": seconds,
         }  # fmt: skip
         write_case(_case_dir(run_dir, batch, case), info, rec.rows(sl), qtables)
+    if e.teams:
+        _write_crossplay(run_dir, batch, rec, cfg)
     return _summaries(run_dir, batch, rec, cfg, turns, seconds, resumed)
+
+
+def _write_crossplay(run_dir: Path, batch: CaseBatch, rec: RoundRecorder, cfg: TrainConfig) -> None:
+    """The crossplay's matrix, heatmap and ranking (``paltorch.report.crossplay``) in ``run_dir``."""
+    from paltorch.report.crossplay import PairBattles, write_crossplay
+
+    e = cfg.experiment
+    k = len(e.teams)
+    order = [(i, j) for i in range(k) for j in range(k) if i != j]  # as ExperimentSettings.crossplay_cases
+    pairs = []
+    for n, (i, j) in enumerate(order):
+        last = {key: v.cpu().numpy() for key, v in last_epoch_battles(rec, batch.battles(n), e.epoch_rounds).items()}
+        pairs.append(PairBattles(i, j, last["ed"], last["opponent_ed"], last["win_rate"], last["opponent_win_rate"],
+                                 e.epoch_rounds))  # fmt: skip
+    write_crossplay(run_dir, [t.label() for t in e.teams], pairs)
 
 
 def _robot_hparams(case: CaseSettings, cfg: TrainConfig) -> dict[str, str]:
@@ -460,9 +482,24 @@ def _last_epoch(curve: Tensor, epoch_rounds: int) -> tuple[float, float]:
     return float(m), float(se)
 
 
+def last_epoch_battles(rec: RoundRecorder, battles: slice, epoch_rounds: int) -> dict[str, Tensor]:
+    """The last whole epoch of each battle of ``battles``: ``ed`` and ``opponent_ed`` (team ED of
+    team 0 and 1, point/turn) and ``win_rate`` (fraction of its rounds team 0 won), ``[reps]`` each."""
+    k = rec.rounds // epoch_rounds * epoch_rounds
+    last = slice(k - epoch_rounds, k)
+    return {
+        "ed": epochs(rec.team_ed[battles, :, 0], epoch_rounds)[:, -1].double(),  # [reps], as _last_epoch's
+        "opponent_ed": epochs(rec.team_ed[battles, :, 1], epoch_rounds)[:, -1].double(),  # [reps]
+        "win_rate": (rec.winner[battles, last] == 1).double().mean(dim=1),  # [reps]
+        "opponent_win_rate": (rec.winner[battles, last] == 2).double().mean(dim=1),  # [reps]
+    }
+
+
 def _summaries(run_dir, batch, rec, cfg, turns, seconds, resumed) -> RunResult:
     cases = []
     for i, case in enumerate(batch.cases):
         m, se = _last_epoch(rec.team_ed[batch.battles(i), :, 0], cfg.experiment.epoch_rounds)
-        cases.append(CaseSummary(case.name, _case_dir(run_dir, batch, case), m, se))
+        per = {k: tuple(v.tolist()) for k, v in last_epoch_battles(rec, batch.battles(i), cfg.experiment.epoch_rounds).items()}
+        cases.append(CaseSummary(case.name, _case_dir(run_dir, batch, case), m, se, per["ed"], per["opponent_ed"],
+                                 per["win_rate"]))  # fmt: skip
     return RunResult(run_dir, cases, turns, seconds, resumed)
