@@ -11,6 +11,7 @@ nav:
   - Home: index.md
   - User guide: guide.md
   - Agent models: agent-models.md
+  - Search and crossplay: search.md
   - Python API: api.md
   - Extending: extending.md
   - Architecture: architecture.md
@@ -24,6 +25,7 @@ nav:
       - paltorch.pal: reference/pal.md
       - paltorch.training: reference/training.md
       - paltorch.report: reference/report.md
+      - paltorch.tune: reference/tune.md
 plugins:
   - search
   - mkdocstrings:

@@ -52,7 +52,9 @@ def app(cfg: DictConfig) -> float | None:
     for row in result.rerun or []:
         print(f"re-run {row['entry']:>12}: team ED {row['team_ed']:+.4f} ± {row['team_ed_se']:.4f}  "
               f"win rate {row['win_rate']:.3f}  Welch vs {row['baseline']}: p = {row['welch_p']:.3g}   {row['overrides']}")  # fmt: skip
-    print(f"{result.complete} trials in {result.run_dir} ({result.played_here} played here, {result.seconds:.1f} s); next:")
+    print(
+        f"{result.complete} trials in {result.run_dir} ({result.played_here} played here, {result.seconds:.1f} s); next:"
+    )
     print(f"  cat {result.run_dir / 'best_overrides.txt'}")
     print(f"  tensorboard --logdir {result.run_dir / 'tensorboard'}")
     print(f"  optuna-dashboard {result.storage}   (pip install -e '.[tune]')")

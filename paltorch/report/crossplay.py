@@ -167,7 +167,8 @@ def _heatmap(path: Path, teams: list[str], matrix: list[dict]) -> None:
     k = len(teams)
     fig, axes = plt.subplots(1, 2, figsize=(2.2 + 1.3 * k * 2, 1.6 + 1.0 * k), squeeze=False)
     for ax, (key, title, cmap, center) in zip(
-        axes[0], (("ed_difference", "ED difference (point/turn)", "RdBu", 0.0), ("win_rate", "win rate", "RdBu", None)),
+        axes[0],
+        (("ed_difference", "ED difference (point/turn)", "RdBu", 0.0), ("win_rate", "win rate", "RdBu", None)),
         strict=True,
     ):
         wide = _wide(teams, matrix, key)

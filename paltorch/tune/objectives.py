@@ -25,12 +25,18 @@ class Objective:
 OBJECTIVES = {
     o.name: o
     for o in (
-        Objective("team_ed", "maximize", "the PAL team's last-epoch team ED (point/turn), mean over the trial's battles"),
+        Objective(
+            "team_ed", "maximize", "the PAL team's last-epoch team ED (point/turn), mean over the trial's battles"
+        ),
         Objective("win_rate", "maximize", "the fraction of the last epoch's rounds the PAL team won"),
         Objective("ed_difference", "maximize", "the PAL team's last-epoch team ED minus the opponent's"),
         Objective("opponent_ed", "minimize", "the opponent's last-epoch team ED"),
-        Objective("ed_gap", "minimize", "mean over the trial's cases of the distance of the case's mean "
-                  "last-epoch team ED from tune.target [low, high] (0 inside)"),  # fmt: skip
+        Objective(
+            "ed_gap",
+            "minimize",
+            "mean over the trial's cases of the distance of the case's mean "
+            "last-epoch team ED from tune.target [low, high] (0 inside)",
+        ),  # fmt: skip
     )
 }
 

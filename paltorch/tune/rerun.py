@@ -68,7 +68,9 @@ def baseline_values(cfg, mapping: dict, key: str) -> tuple[dict[tuple[int, str],
                 raise ConfigError(f"{key}: {exc}") from None
             globals_[name] = value
         else:
-            raise ConfigError(f"{key}: unknown key {name!r}; allowed: the keys of tune.space (commander, tactics.*, ...)")
+            raise ConfigError(
+                f"{key}: unknown key {name!r}; allowed: the keys of tune.space (commander, tactics.*, ...)"
+            )
     return specs, globals_
 
 
@@ -126,29 +128,36 @@ def rerun_best(s, best: list[dict], rows: list[dict]) -> list[dict] | None:
             continue
         seen.add(t.user_attrs.get("key"))
         specs, globals_ = assemble(s.params, dict(t.params))
-        entries.append((f"trial {t.number}", t.number, specs, globals_, " ".join(overrides_of(s.params, dict(t.params)))))
+        entries.append(
+            (f"trial {t.number}", t.number, specs, globals_, " ".join(overrides_of(s.params, dict(t.params))))
+        )
     for i, mapping in enumerate(r.baselines):
         specs, globals_ = baseline_values(cfg, mapping, f"tune.rerun.baselines[{i}]")
         text = " ".join(f"{k}={v}" for k, v in flatten(mapping).items()) or "no personality"
         entries.append((f"baseline {i}", None, specs, globals_, text))
     groups: dict[str, tuple] = {}
-    for label, number, specs, globals_, _ in entries:
+    for _, _, specs, globals_, _ in entries:
         g = json.dumps(sorted(globals_.items()))
         folder = groups.setdefault(g, (run_dir / RERUN_DIR / f"{len(groups):02d}", globals_, []))
         folder[2].extend(trial_cases(base, specs))
-    summaries = play(base, list(groups.values()), seed, reps)
+    rounds = r.rounds or cfg.experiment.rounds
+    summaries = play(base, list(groups.values()), seed, reps, rounds)
     search = {row["number"]: row for row in rows}
     out = []
     per_battle = {}
     for label, number, specs, globals_, text in entries:
         cases = [summaries[json.dumps([sorted(globals_.items()), c.name])] for c in trial_cases(base, specs)]
-        row: dict[str, Any] = {"entry": label, "trial": number, "overrides": text, "seed": seed, "replications": reps}
+        row: dict[str, Any] = {"entry": label, "trial": number, "overrides": text, "seed": seed, "replications": reps,
+                               "rounds": rounds}  # fmt: skip
         for o in OBJECTIVES.values():
             m, se = score(o, cases, cfg.tune.target)
             row[o.name], row[f"{o.name}_se"] = m, se
         if number is not None:
             row.update({f"search_{n}": search[number][n] for n in s.names})
-        per_battle[label] = (np.concatenate([c.battle_ed for c in cases]), np.concatenate([c.battle_win_rate for c in cases]))
+        per_battle[label] = (
+            np.concatenate([c.battle_ed for c in cases]),
+            np.concatenate([c.battle_win_rate for c in cases]),
+        )
         out.append(row)
     reference = "baseline 0"
     for row in out:
@@ -158,7 +167,7 @@ def rerun_best(s, best: list[dict], rows: list[dict]) -> list[dict] | None:
         same = row["entry"] == reference
         row["welch_t"], row["welch_p"] = (float("nan"),) * 2 if same else _welch(ed, ref_ed)
         row["welch_win_t"], row["welch_win_p"] = (float("nan"),) * 2 if same else _welch(win, ref_win)
-    columns = ["entry", "trial", "overrides", "seed", "replications"]
+    columns = ["entry", "trial", "overrides", "seed", "replications", "rounds"]
     columns += [c for n in OBJECTIVES for c in (n, f"{n}_se")] + [f"search_{n}" for n in s.names]
     columns += ["baseline", "welch_t", "welch_p", "welch_win_t", "welch_win_p"]
 
@@ -171,5 +180,8 @@ def rerun_best(s, best: list[dict], rows: list[dict]) -> list[dict] | None:
         f.write(text.getvalue().encode())
 
     atomic_write(run_dir / RERUN_CSV, write)
-    write_json(run_dir / RERUN_JSON, {"seed": seed, "replications": reps, "base_overrides": _base_line(s), "rows": out})
+    write_json(
+        run_dir / RERUN_JSON,
+        {"seed": seed, "replications": reps, "rounds": rounds, "base_overrides": _base_line(s), "rows": out},
+    )
     return out

@@ -95,10 +95,12 @@ def write_results(s) -> tuple[list[dict], list[dict]]:
     atomic_write(run_dir / TRIALS_FILE, write)
     best = [_row(s, t) for t in best_trials(s)]
     rerun = _read_rerun(run_dir)
-    lines = [f"# the best trial{'s (Pareto front)' if len(best) > 1 else ''} of {run_dir}: "
+    lines = [f"# the best trial{'s (Pareto front)' if len(best) > 1 else ''} of {shown(run_dir)}: "
              "python scripts/train.py <line> plays it again"]  # fmt: skip
     for t in best_trials(s):
-        numbers = ", ".join(f"{n} {v:+.4f} ± {se:.4f}" for n, v, se in zip(s.names, t.values, t.user_attrs["se"], strict=True))
+        numbers = ", ".join(
+            f"{n} {v:+.4f} ± {se:.4f}" for n, v, se in zip(s.names, t.values, t.user_attrs["se"], strict=True)
+        )
         lines.append(f"# trial {t.number}: {numbers} (search, seed {s.cfg.seed})")
         again = (rerun or {}).get(str(t.number))
         if again:
@@ -108,6 +110,15 @@ def write_results(s) -> tuple[list[dict], list[dict]]:
     atomic_write(run_dir / BEST_FILE, lambda f: f.write(("\n".join(lines) + "\n").encode()))
     _plots(s, run_dir)
     return rows, best
+
+
+def shown(path: Path) -> str:
+    """``path`` relative to the working directory where it lies below it (result files name no machine's folders)."""
+    path = Path(path).absolute()
+    try:
+        return str(path.relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
 
 
 def _read_rerun(run_dir: Path) -> dict | None:
@@ -134,7 +145,9 @@ def _plots(s, run_dir: Path) -> None:
         plots = [(HISTORY_PLOT, lambda: vis.plot_optimization_history(s.study, target=target, target_name=first))]
         varied = [p for p in s.params if len({t.params.get(p.name) for t in complete}) > 1]
         if len(complete) >= 2 and varied:
-            plots.append((IMPORTANCE_PLOT, lambda: vis.plot_param_importances(s.study, target=target, target_name=first)))
+            plots.append(
+                (IMPORTANCE_PLOT, lambda: vis.plot_param_importances(s.study, target=target, target_name=first))
+            )
         if len(s.names) > 1:
             plots.append((PARETO_PLOT, lambda: vis.plot_pareto_front(s.study, target_names=s.names)))
         for name, make in plots:

@@ -21,6 +21,9 @@ class RerunSettings:
     top: int = 3  # re-run the best this many trials (0: no re-run)
     seed: int | None = None  # the fresh seed; None: seed + 1 (the search plays ``seed`` only)
     replications: int | None = None  # battles per case; None: experiment.replications
+    rounds: int | None = (
+        None  # rounds per battle; None: experiment.rounds (e.g. the paper's 1500 after a shorter search)
+    )
     baselines: list[Any] = field(default_factory=lambda: [{}])  # each a mapping of space keys to values;
     # {}: the base case with no personality in the PAL team and the base tactics and learner
 

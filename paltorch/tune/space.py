@@ -113,7 +113,9 @@ def _range(key: str, domain: dict, integer: bool) -> dict:
 
 def _choices(key: str, domain) -> tuple:
     if not isinstance(domain, list) or not domain:
-        raise ConfigError(f"tune.space.{key} must be a non-empty list of choices or a range {{low, high}}, got {domain!r}")
+        raise ConfigError(
+            f"tune.space.{key} must be a non-empty list of choices or a range {{low, high}}, got {domain!r}"
+        )
     if not all(isinstance(x, (str, int, float, bool)) for x in domain):
         raise ConfigError(f"tune.space.{key}: choices must be names or numbers, got {domain!r}")
     if len(set(domain)) != len(domain):
@@ -126,7 +128,9 @@ def _team_params(key: str, domain, robots: int, catalog) -> list[Param]:
     role, _, suffix = rest.partition(".")
     if suffix == "A":
         if not isinstance(domain, dict):
-            raise ConfigError(f"tune.space.{key} must be a range {{low, high[, step]}} of the vector's entries, got {domain!r}")
+            raise ConfigError(
+                f"tune.space.{key} must be a range {{low, high[, step]}} of the vector's entries, got {domain!r}"
+            )
         r = _range(key, domain, integer=False)
         if r["low"] < 0:
             raise ConfigError(f"tune.space.{key}.low must be >= 0 (a preference vector's entries are >= 0)")
@@ -211,7 +215,9 @@ def parse_space(space, cfg: TrainConfig) -> list[Param]:
                     f"experiment={cfg.experiment.name} sets its own cases; search tactics.* / learner.* there"
                 )
             if team == 1 and cfg.opponent.name != "learning":
-                raise ConfigError(f"tune.space.{key}: the static opponent (MyFirstTeam) has no agents; use opponent=learning")
+                raise ConfigError(
+                    f"tune.space.{key}: the static opponent (MyFirstTeam) has no agents; use opponent=learning"
+                )
             params += _team_params(key, domain, robots, catalog)
         elif _is_global_key(key):
             params += _global_params(key, domain)

@@ -103,11 +103,22 @@ def _sampler(cfg: TuneConfig, params: list[Param], seed: int, multi: bool):
         return s.TPESampler(seed=seed, n_startup_trials=t.startup_trials, constant_liar=t.batch > 1)
     if t.sampler == "random":
         return s.RandomSampler(seed=seed)
-    if t.sampler == "grid":
-        return s.GridSampler(grid_of(params), seed=seed)
+    if t.sampler == "grid":  # trial n takes point n of the grid shuffled by the study's seed: no re-seeding
+        return _grid_sampler(optuna)(grid_of(params), seed=cfg.seed)
     if t.sampler == "nsgaii":
         return s.NSGAIISampler(seed=seed, population_size=max(2, min(50, t.batch)))
     return s.GPSampler(seed=seed, n_startup_trials=t.startup_trials)
+
+
+def _grid_sampler(optuna):
+    """Optuna's ``GridSampler`` without its ``after_trial`` (which calls ``study.stop()``, for
+    ``study.optimize`` only: here the budget is ``tune.trials``, capped to the grid)."""
+
+    class GridSampler(optuna.samplers.GridSampler):
+        def after_trial(self, study, trial, state, values) -> None:
+            pass
+
+    return GridSampler
 
 
 def grid_of(params: list[Param]) -> dict[str, list]:
@@ -133,9 +144,9 @@ def grid_size(params: list[Param]) -> int:
 
 def _derived_seed(seed: int, n: int) -> int:
     """The sampler's seed before the ask of trial ``n`` (a hash of the study's seed and ``n``)."""
-    from paltorch.arena.rng import hash_words
-
     import torch
+
+    from paltorch.arena.rng import hash_words
 
     return int(hash_words(seed & 0xFFFFFFFF, torch.tensor([n], dtype=torch.int64))[0]) & 0x7FFFFFFF
 
@@ -162,11 +173,19 @@ def check(cfg: TuneConfig) -> tuple[list[Param], list[Objective]]:
     r = t.rerun
     if isinstance(r.top, bool) or not isinstance(r.top, int) or r.top < 0:
         raise ConfigError(f"tune.rerun.top must be an integer >= 0, got {r.top!r}")
+    if r.rounds is not None and (isinstance(r.rounds, bool) or not isinstance(r.rounds, int)
+                                 or r.rounds < cfg.experiment.epoch_rounds):  # fmt: skip
+        raise ConfigError(f"tune.rerun.rounds must be an integer >= experiment.epoch_rounds "
+                          f"({cfg.experiment.epoch_rounds}) or null, got {r.rounds!r}")  # fmt: skip
     if r.replications is not None and (isinstance(r.replications, bool) or not isinstance(r.replications, int)
                                        or r.replications < 2):  # fmt: skip
-        raise ConfigError(f"tune.rerun.replications must be an integer >= 2 (a Welch test) or null, got {r.replications!r}")
+        raise ConfigError(
+            f"tune.rerun.replications must be an integer >= 2 (a Welch test) or null, got {r.replications!r}"
+        )
     if not isinstance(r.baselines, list) or not r.baselines or not all(isinstance(b, dict) for b in r.baselines):
-        raise ConfigError(f"tune.rerun.baselines must be a non-empty list of mappings (key: value), got {r.baselines!r}")
+        raise ConfigError(
+            f"tune.rerun.baselines must be a non-empty list of mappings (key: value), got {r.baselines!r}"
+        )
     from paltorch.tune.rerun import baseline_values
 
     for i, b in enumerate(r.baselines):
@@ -224,14 +243,19 @@ def run_config(
     return cfg
 
 
-def play(base: TrainConfig, groups: list[tuple[Path, dict, list[CaseSettings]]], seed: int, reps: int):
-    """Plays each ``(folder, globals, cases)`` as one training run; case name -> ``CaseSummary``."""
+def play(base: TrainConfig, groups: list[tuple[Path, dict, list[CaseSettings]]], seed: int, reps: int,
+         rounds: int | None = None):  # fmt: skip
+    """Plays each ``(folder, globals, cases)`` as one training run (``rounds``: None, the base's);
+    ``[globals, case name]`` (JSON) -> ``CaseSummary``."""
     from paltorch.training import run
 
     out = {}
     for folder, globals_, cases in groups:
         unique = list({c.name: c for c in cases}.values())
-        result = run(run_config(base, unique, globals_, folder, seed, reps))
+        cfg = run_config(base, unique, globals_, folder, seed, reps)
+        if rounds is not None:
+            cfg.experiment.rounds = rounds
+        result = run(cfg)
         for c in result.cases:
             out[json.dumps([sorted(globals_.items()), c.name])] = c
     return out
@@ -363,7 +387,7 @@ class Runner:
                          s.cfg.experiment.replications)  # fmt: skip
         seconds = time.monotonic() - start
         running = {t.number for t in self._frozen() if t.state == TrialState.RUNNING}
-        for number, _, g, trial_cases_, key in members:
+        for number, _, g, trial_cases_, _ in members:
             if number not in running:
                 continue
             mine = [summaries[json.dumps([sorted(g.items()), c.name])] for c in trial_cases_]
@@ -467,7 +491,9 @@ def run_study(cfg: TuneConfig, base_overrides: list[str] | None = None) -> TuneR
     elif stored != identity:
         from paltorch.training import _first_difference
 
-        raise ConfigError(f"resume: the study in {str(run_dir)!r} has a different config ({_first_difference(identity, stored)})")
+        raise ConfigError(
+            f"resume: the study in {str(run_dir)!r} has a different config ({_first_difference(identity, stored)})"
+        )
     s = Study(cfg, run_dir, study, params, objectives, list(base_overrides or []))
     write_json(run_dir / TUNE_FILE, {"status": "running", "study_name": t.study_name, "storage": t.storage,
                                      "objectives": s.names, "trials": t.trials, "base_overrides": s.base_overrides})  # fmt: skip
