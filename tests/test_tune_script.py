@@ -22,22 +22,21 @@ PRELOAD = ("hydra", "optuna", "paltorch.cli", "paltorch.config_store", "paltorch
 
 
 @pytest.fixture(scope="module")
-def runs(tmp_path_factory):
-    """The issue's two command lines, then bad input (each its own fork)."""
+def good(tmp_path_factory):
+    """The issue's two command lines."""
     out = tmp_path_factory.mktemp("tune")
-    good = {
-        "study": (["debug=fast", "tune.trials=4", f"hydra.run.dir={out / 'study'}"], "scripts/tune.py"),
-        "crossplay": (
-            [
-                "experiment=crossplay",
-                "debug=fast",
-                "logger.qtable_images=false",
-                "logger.battle_clip=false",
-                f"hydra.run.dir={out / 'crossplay'}",
-            ],
-            "scripts/train.py",
-        ),  # fmt: skip
-    }
+    study = run_many("scripts/tune.py", [["debug=fast", "tune.trials=4", f"hydra.run.dir={out / 'study'}"]],
+                     preload=PRELOAD)  # fmt: skip
+    crossplay = run_many("scripts/train.py", [["experiment=crossplay", "debug=fast", "logger.qtable_images=false",
+                                               "logger.battle_clip=false", f"hydra.run.dir={out / 'crossplay'}"]],
+                         preload=PRELOAD)  # fmt: skip
+    return out, {"study": study[0], "crossplay": crossplay[0]}
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """Bad input, each its own fork."""
+    out = tmp_path_factory.mktemp("tune")
     bad = {
         "unknown key": ["+tune.space.tactics.fire_pwr=[1,2]"],
         "empty space": ["~tune.space.commander", "~tune.space.driver", "~tune.space.gunner"],
@@ -48,8 +47,6 @@ def runs(tmp_path_factory):
         "personalities in an experiment": ["experiment=study2"],
     }
     results = {}
-    for name, (args, script) in good.items():
-        results[name] = run_many(script, [args], preload=PRELOAD)[0]
     argvs = [["debug=fast", f"hydra.run.dir={out / 'bad' / str(k)}", *a] for k, a in enumerate(bad.values())]
     for name, r in zip(bad, run_many("scripts/tune.py", argvs, preload=PRELOAD), strict=True):
         results[name] = r
@@ -59,8 +56,9 @@ def runs(tmp_path_factory):
     return out, results
 
 
-def test_a_tiny_study_from_the_command_line(runs):
-    out, results = runs
+@pytest.mark.slow
+def test_a_tiny_study_from_the_command_line(good):
+    out, results = good
     r = results["study"]
     assert r.returncode == 0, r.stderr[-2000:]
     folder = out / "study"
@@ -73,8 +71,9 @@ def test_a_tiny_study_from_the_command_line(runs):
     assert "best trial" in r.stdout and "optuna-dashboard sqlite:///" in r.stdout
 
 
-def test_a_crossplay_from_the_command_line(runs):
-    out, results = runs
+@pytest.mark.slow
+def test_a_crossplay_from_the_command_line(good):
+    out, results = good
     r = results["crossplay"]
     assert r.returncode == 0, r.stderr[-2000:]
     with open(out / "crossplay" / "crossplay.csv") as f:

@@ -29,7 +29,8 @@ HEATMAP_FILE = "crossplay.png"
 RANKING_FILE = "ranking.csv"
 BOOTSTRAP = 1000  # resamples of the Bradley-Terry interval
 BT_PRIOR_ROUNDS = 0.5  # rounds added to each side of every pair before the Bradley-Terry fit
-BT_ITERATIONS = 500  # MM iterations (converged far below float64 resolution for a few teams)
+BT_ITERATIONS = 10_000  # at most this many MM iterations; it stops once no strength moves by BT_TOLERANCE
+BT_TOLERANCE = 1e-12  # log-strength
 
 
 @dataclass
@@ -73,8 +74,12 @@ def bradley_terry(wins: np.ndarray) -> np.ndarray:
     p = np.ones(k)  # [K]
     for _ in range(BT_ITERATIONS):
         denom = (games / (p[:, None] + p[None, :])).sum(1)  # [K]
-        p = w.sum(1) / denom
-        p /= math.exp(np.log(p).mean())
+        new = w.sum(1) / denom
+        new /= math.exp(np.log(new).mean())
+        done = np.abs(np.log(new) - np.log(p)).max() < BT_TOLERANCE
+        p = new
+        if done:
+            break
     return np.log(p)
 
 

@@ -133,7 +133,8 @@ def rerun_best(s, best: list[dict], rows: list[dict]) -> list[dict] | None:
         )
     for i, mapping in enumerate(r.baselines):
         specs, globals_ = baseline_values(cfg, mapping, f"tune.rerun.baselines[{i}]")
-        text = " ".join(f"{k}={v}" for k, v in flatten(mapping).items()) or "no personality"
+        default = "the base" if cfg.experiment.cases or cfg.experiment.teams else "no personality"
+        text = " ".join(f"{k}={v}" for k, v in flatten(mapping).items()) or default
         entries.append((f"baseline {i}", None, specs, globals_, text))
     groups: dict[str, tuple] = {}
     for _, _, specs, globals_, _ in entries:

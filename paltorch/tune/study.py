@@ -131,7 +131,8 @@ def grid_of(params: list[Param]) -> dict[str, list]:
             raise ConfigError(f"tune.space.{p.key}: tune.sampler=grid needs a list or a range with a step")
         else:
             n = int(round((p.high - p.low) / p.step))
-            grid[p.name] = [int(p.low + i * p.step) if p.integer else p.low + i * p.step for i in range(n + 1)]
+            values = [p.low + i * p.step for i in range(n + 1)]  # rounded: 0.1 + 2 * 0.1 is 0.30000000000000004
+            grid[p.name] = [int(round(v)) if p.integer else round(v, 12) for v in values]
     return grid
 
 

@@ -113,6 +113,24 @@ def test_the_rerun_plays_the_best_on_a_fresh_seed_against_the_baseline(study, tm
     assert float(table[-1]["team_ed"]) == pytest.approx(run(cfg).cases[0].last_epoch_ed, abs=1e-12)
 
 
+def test_vectors_and_tactics_with_two_objectives_give_a_pareto_front(tmp_path):
+    """Continuous vectors (team keys, batched) beside a tactics key (one run per value), two objectives."""
+    space = {"commander": {"A": {"low": 0.0, "high": 2.0}}, "tactics": {"fire_power": [2.0, 3.0]}}
+    result = run_study(tiny(tmp_path, space=space, trials=4, batch=4, objectives=["team_ed", "ed_difference"],
+                            rerun={"top": 0}), [])  # fmt: skip
+    assert result.complete == 4 and (tmp_path / "pareto.png").is_file()
+    table = rows(tmp_path / "trials.csv")
+    assert {f"commander.A[{i}]" for i in range(4)} <= set(table[0]) and "ed_difference_se" in table[0]
+    powers = {r["tactics.fire_power"] for r in table}
+    folders = {r["folder"] for r in table}
+    assert len(folders) == len(powers)  # the trials of one batch share a run per tactics value
+    for r in table:  # the folder's run played this trial's fire power
+        info = json.loads(next((tmp_path / r["folder"]).rglob("case.json")).read_text())
+        assert repr(info["tactics"]["fire_power"]) == r["tactics.fire_power"]
+    lines = [x for x in (tmp_path / "best_overrides.txt").read_text().splitlines() if not x.startswith("#")]
+    assert len(lines) == len(result.best) >= 1 and all(x.startswith("commander.A=[") for x in lines)
+
+
 def tune_args(folder: Path, *extra: str) -> list[str]:
     """A study of 4 trials in batches of 2 whose runs take seconds each (1500 short rounds)."""
     return [*TUNE, "debug=fast", f"hydra.run.dir={folder}", "tune.rerun.top=1", "experiment.rounds=1500",
