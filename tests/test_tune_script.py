@@ -4,6 +4,8 @@ issue's command lines, the presets, and one-line errors for bad input (forks of 
 from __future__ import annotations
 
 import csv
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -113,3 +115,19 @@ def test_every_preset_composes_and_validates(preset):
     params, objectives = check(typed)
     assert typed.tune.name == preset and params and objectives
     assert cfg.run_name == f"tune-{preset}"
+
+
+@pytest.mark.slow
+def test_multirun_jobs_share_one_study_in_one_folder(tmp_path):
+    """The cluster recipe on one machine: Hydra multirun jobs (joblib here, submitit_slurm there) with
+    tune.worker=0,1 share run_name, so one sweep subfolder and one journal study."""
+    args = ["-m", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2", "tune.storage=journal", "resume=true",
+            "tune.worker=0,1", "debug=fast", "tune.trials=6", "tune.batch=1", "tune.rerun.top=0",
+            f"multirun_root={tmp_path}"]  # fmt: skip
+    out = subprocess.run([sys.executable, str(ROOT / "scripts" / "tune.py"), *args], capture_output=True, text=True,
+                         cwd=ROOT, timeout=600)  # fmt: skip
+    assert out.returncode == 0, out.stderr[-2000:]
+    (folder,) = [p.parent for p in tmp_path.rglob("study.journal")]
+    with open(folder / "trials.csv") as f:
+        assert len(list(csv.DictReader(f))) == 6
+    assert out.stdout.count("6 trials in") == 2
