@@ -96,6 +96,7 @@ def test_a_crossplay_from_the_command_line(good):
         ("one team", "error: experiment.teams must list at least 2 teams for a crossplay, got 1"),
     ],
 )
+@pytest.mark.slow  # the same errors in-process: tests/tune/test_space.py
 def test_bad_input_is_one_line_and_writes_no_study(runs, name, message):
     out, results = runs
     r = results[name]

@@ -64,14 +64,18 @@ def ranked(s) -> list:
 
 
 def _base_line(s) -> list[str]:
-    """The base overrides without those a trial sets (its searched keys) or that only the search reads."""
-    searched = {p.key.split(".")[0] if not p.key.startswith("opponent.") else ".".join(p.key.split(".")[:2])
-                for p in s.params} | {p.key for p in s.params}  # fmt: skip
+    """The base overrides without those a trial sets or that only the search reads: ``tune.*``,
+    ``resume``, ``hydra*``; for a searched role (``commander``, ``opponent.driver``) every override of
+    it (``commander=``, ``commander.A=``, ``commander.robots=``); for a searched tactics or learner
+    key that key only."""
+    roles = {p.key.removesuffix(".robots").removesuffix(".A") for p in s.params if p.team is not None}
+    keys = {p.key for p in s.params if p.team is None}
     out = []
     for arg in s.base_overrides:
         key = arg.split("=", 1)[0].lstrip("+~")
-        top = key.split(".")[0]
-        if top in ("tune", "resume", "hydra") or key in searched or key.rsplit(".", 1)[0] in searched:
+        if key.split(".")[0] in ("tune", "resume") or key.startswith("hydra") or key in keys:
+            continue
+        if key in roles or key.rsplit(".", 1)[0] in roles:
             continue
         out.append(arg)
     return out

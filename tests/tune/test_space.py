@@ -79,3 +79,15 @@ def test_a_personality_search_needs_a_single_case_base():
     with pytest.raises(ConfigError, match="starts from one case"):
         parse_space({"commander": ["FN"]}, study2)
     assert parse_space({"tactics": {"fire_power": [2.0, 3.0]}}, study2)[0].key == "tactics.fire_power"
+
+
+def test_the_best_line_keeps_the_base_overrides_a_trial_does_not_set():
+    from types import SimpleNamespace
+
+    from paltorch.tune.results import _base_line
+
+    params = parse_space({"commander": ["FN"], "tactics": {"fire_power": [1.0, 2.0]}}, BASE)
+    base = ["debug=fast", "tactics.aim_tolerance_deg=6", "tactics.fire_power=3", "commander=TS", "commander.A=[0,1,0,1]",
+            "driver=TN", "tune.trials=4", "resume=true", "hydra.run.dir=x", "seed=3"]  # fmt: skip
+    kept = _base_line(SimpleNamespace(params=params, base_overrides=base))
+    assert kept == ["debug=fast", "tactics.aim_tolerance_deg=6", "driver=TN", "seed=3"]

@@ -86,6 +86,7 @@ def test_a_trial_is_the_training_run_of_its_overrides(study, tmp_path):
     assert repr(run(cfg).cases[0].last_epoch_ed) == best["team_ed"]
 
 
+@pytest.mark.slow
 def test_the_same_seed_gives_the_same_trials(study, tmp_path):
     again = run_study(tiny(tmp_path, rerun={"top": 0}), ["debug=fast"])
     assert again.complete == 3
@@ -113,6 +114,7 @@ def test_the_rerun_plays_the_best_on_a_fresh_seed_against_the_baseline(study, tm
     assert float(table[-1]["team_ed"]) == pytest.approx(run(cfg).cases[0].last_epoch_ed, abs=1e-12)
 
 
+@pytest.mark.slow
 def test_vectors_and_tactics_with_two_objectives_give_a_pareto_front(tmp_path):
     """Continuous vectors (team keys, batched) beside a tactics key (one run per value), two objectives."""
     space = {"commander": {"A": {"low": 0.0, "high": 2.0}}, "tactics": {"fire_power": [2.0, 3.0]}}
