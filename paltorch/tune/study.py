@@ -95,7 +95,8 @@ def storage_of(setting: str | None, run_dir: Path):
     )
 
 
-def _sampler(cfg: TuneConfig, params: list[Param], seed: int, multi: bool):
+def _sampler(cfg: TuneConfig, params: list[Param], seed: int):
+    """``tune.sampler`` seeded with ``seed`` (TPE with the constant liar when trials are asked in batches)."""
     optuna = _optuna()
     t = cfg.tune
     s = optuna.samplers
@@ -313,7 +314,7 @@ class Runner:
         asked = []
         for _ in range(k):
             n = len(self._frozen())
-            s.study.sampler = _sampler(cfg, s.params, _derived_seed(cfg.seed, n), len(s.objectives) > 1)
+            s.study.sampler = _sampler(cfg, s.params, _derived_seed(cfg.seed, n))
             trial = s.study.ask()
             trial.set_user_attr("worker", WORKER)
             values = {p.name: p.suggest(trial) for p in s.params}
@@ -349,7 +350,8 @@ class Runner:
                 for key, value in globals_.items():
                     check_global(key, value)
                 cases = trial_cases(self.base, specs)
-                validate(run_config(self.base, cases, globals_, s.run_dir / "unused", s.cfg.seed, 2))
+                reps = s.cfg.experiment.replications  # the values are checked; nothing is written
+                validate(run_config(self.base, cases, globals_, s.run_dir / TRIALS_DIR / "check", s.cfg.seed, reps))
             except ConfigError as exc:
                 trial.set_user_attr("error", str(exc))
                 s.study.tell(trial, state=TrialState.FAIL)
@@ -362,7 +364,7 @@ class Runner:
                 for attr in ("se", "battles", "cases", "folder"):
                     trial.set_user_attr(attr, earlier.user_attrs.get(attr))
                 trial.set_user_attr("same_as", earlier.number)
-                self._tell(trial, earlier.values, earlier.user_attrs.get("se"))
+                self._tell(trial, earlier.values)
                 continue
             groups.setdefault(json.dumps(sorted(globals_.items())), []).append((number, values, globals_, cases, key))
         for members in groups.values():
@@ -398,9 +400,10 @@ class Runner:
             trial.set_user_attr("battles", sum(len(c.battle_ed) for c in mine))
             trial.set_user_attr("cases", [c.name for c in trial_cases_])
             trial.set_user_attr("batch_seconds", round(seconds, 3))
-            self._tell(trial, [m for m, _ in scores], [se for _, se in scores])
+            self._tell(trial, [m for m, _ in scores])
 
-    def _tell(self, trial, values, ses) -> None:
+    def _tell(self, trial, values) -> None:
+        """Finishes ``trial`` with ``values`` and writes its TensorBoard hparams row."""
         from paltorch.tune.results import log_trial_hparams
 
         self.s.study.tell(trial, list(values))
