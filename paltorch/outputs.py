@@ -34,9 +34,10 @@ class CheckpointError(ValueError):
 
 
 def atomic_write(path: Path, write: Callable[[io.BufferedWriter], None]) -> None:
-    """Writes through a temporary file in the same folder, then renames it over ``path``."""
+    """Writes through a temporary file in the same folder, then renames it over ``path``. The
+    temporary file is this process's own (several processes of one study write the same files)."""
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     with open(tmp, "wb") as f:
         write(f)
         f.flush()

@@ -159,14 +159,21 @@ def _plots(s, run_dir: Path) -> None:
             fig = ax.figure if hasattr(ax, "figure") else ax.flat[0].figure
             fig.set_size_inches(7, 4.5)
             fig.tight_layout()
-            fig.savefig(run_dir / name, dpi=100)
+            _save(fig, run_dir / name)
             plt.close(fig)
         if len(complete) < 2 or not varied:  # nothing to rank: say so in the image's place
             fig, ax = plt.subplots(figsize=(7, 2))
             ax.axis("off")
             ax.text(0.5, 0.5, "parameter importances need 2 finished trials that differ", ha="center", va="center")
-            fig.savefig(run_dir / IMPORTANCE_PLOT, dpi=100)
+            _save(fig, run_dir / IMPORTANCE_PLOT)
             plt.close(fig)
+
+
+def _save(fig, path: Path) -> None:
+    """The figure as a PNG, written atomically (the processes of a shared study write the same files)."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=100)
+    atomic_write(path, lambda f: f.write(buffer.getvalue()))
 
 
 def log_trial_hparams(s, number: int) -> None:
