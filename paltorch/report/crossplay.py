@@ -23,6 +23,8 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from paltorch.report.curves import mean_se
+
 MATRIX_FILE = "crossplay.csv"
 TABLE_FILE = "crossplay.md"
 HEATMAP_FILE = "crossplay.png"
@@ -48,8 +50,8 @@ class PairBattles:
 
 
 def _mean_se(x: np.ndarray) -> tuple[float, float]:
-    n = len(x)
-    return float(x.mean()), float(x.std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0
+    m, se = mean_se(x)
+    return float(m), float(se)
 
 
 def _side(pairs: list[PairBattles], a: int, b: int) -> tuple[np.ndarray, np.ndarray]:

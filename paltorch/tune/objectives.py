@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from paltorch.config import ConfigError
+from paltorch.report.curves import mean_se
 
 
 @dataclass(frozen=True)
@@ -60,8 +61,8 @@ def check_objectives(names, target) -> list[Objective]:
 
 
 def _mean_se(x: np.ndarray) -> tuple[float, float]:
-    n = len(x)
-    return float(x.mean()), float(x.std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0
+    m, se = mean_se(x)
+    return float(m), float(se)
 
 
 def score(objective: Objective, cases: Sequence, target: Sequence[float]) -> tuple[float, float]:

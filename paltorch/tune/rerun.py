@@ -24,12 +24,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy import stats
 
 from paltorch.config import ConfigError
 from paltorch.outputs import atomic_write, write_json
 from paltorch.pal.models import ModelError, resolve_spec
 from paltorch.pal.personality import ROLES
+from paltorch.report.stats import welch
 from paltorch.tune.objectives import OBJECTIVES, score
 from paltorch.tune.space import check_global, flatten
 
@@ -94,10 +94,9 @@ def _claim(folder: Path) -> bool:
 
 
 def _welch(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
-    if len(a) < 2 or len(b) < 2 or (a.std() == 0 and b.std() == 0):
-        return float("nan"), float("nan")
-    t, p = stats.ttest_ind(a, b, equal_var=False)
-    return float(t), float(p)
+    """Welch's t and two-sided p (``paltorch.report.stats.welch``); NaN where it is not computable."""
+    w = welch(a, b)
+    return (float("nan"), float("nan")) if w is None else (w.t, w.p_two_sided)
 
 
 def rerun_best(s, best: list[dict], rows: list[dict]) -> list[dict] | None:

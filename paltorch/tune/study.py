@@ -33,7 +33,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from paltorch.config import CaseSettings, ConfigError, LoggerSettings, TrainConfig, validate
+from paltorch.config import (
+    CaseSettings,
+    ConfigError,
+    LoggerSettings,
+    OpponentSettings,
+    RoleSettings,
+    TrainConfig,
+    validate,
+)
 from paltorch.outputs import read_status, write_json
 from paltorch.tune.objectives import Objective, check_objectives, score
 from paltorch.tune.settings import TuneConfig
@@ -233,8 +241,6 @@ def run_config(
         groups[group][name] = value
     cfg.tactics = dataclasses.replace(cfg.tactics, **groups["tactics"])
     cfg.learner = dataclasses.replace(cfg.learner, **groups["learner"])
-    from paltorch.config import OpponentSettings, RoleSettings
-
     cfg.commander, cfg.driver, cfg.gunner = RoleSettings(), RoleSettings(), RoleSettings()
     cfg.opponent = OpponentSettings(name=cfg.opponent.name)
     cfg.experiment = dataclasses.replace(cfg.experiment, name="tune", cases=list(cases), teams=[], replications=reps)
