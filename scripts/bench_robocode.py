@@ -16,11 +16,12 @@ where Java, javac or the Robocode jar is missing (``apt-get install robocode``).
 
 paltorch plays the same battle, the MyFirstTeam port against itself with Robocode 1.9.3.9's naming rule
 (``paltorch.robots.match.Match``), B battles at a time, on every ``--backend``: after a warm-up of
-``--warmup`` turns it steps whole turns, rounds restarting as they end, until ``--seconds`` have passed.
-A battle-turn is one turn of one battle; rounds/s counts the rounds completed in that time ("-" when
-none was). The ratios divide paltorch's battle-turns/s by real Robocode's turns/s, overall and inside
-rounds. On numba each turn is one kernel call from Python, so B = 1 measures that call (with no PAL
-robot in the battle, no actions are drawn).
+``--warmup`` turns it plays whole turns, rounds restarting as they end, until ``--seconds`` have passed
+(``Match.advance``). A battle-turn is one turn of one battle; rounds/s counts the rounds completed in
+that time ("-" when none was). The ratios divide paltorch's battle-turns/s by real Robocode's turns/s,
+overall and inside rounds. On numba one kernel call plays ``20,000 // B`` turns of every battle (at
+least 1; ``paltorch.compiled.match``, with no PAL robot in the battle no actions are drawn); torch and
+pymunk step one turn per call.
 
 Rows (``--json``): ``engine`` (``robocode 1.9.3.9`` or ``paltorch``), ``backend``, ``B``, ``threads``,
 ``seconds``, ``battle_turns``, ``rounds``, ``rounds_per_s``, ``battle_turns_per_s`` and, for paltorch
@@ -140,22 +141,15 @@ def bench_paltorch(backend: str, b: int, threads: int, seconds: float, warmup: i
     torch.set_num_threads(threads)
     set_threads(threads)
     match = Match("sample_team", "sample_team", b, seed=seed, backend=backend)
+    per_call = max(1, 20_000 // b) if match.compiled is not None else 1  # turns of every battle per call
 
-    def turn() -> int:
-        match.step()
-        over = match.state.round_done  # [B] bool
-        ended = int(over.sum())
-        if ended:
-            match.restart(over)
-        return ended
-
-    for _ in range(warmup):
-        turn()
+    if warmup:
+        match.advance(warmup)
     turns = rounds = 0
     t0 = time.perf_counter()
     while (elapsed := time.perf_counter() - t0) < seconds:
-        rounds += turn()
-        turns += b
+        rounds += match.advance(per_call)
+        turns += b * per_call
     return {
         "engine": "paltorch", "backend": backend, "B": b, "threads": threads, "seconds": elapsed,
         "battle_turns": turns, "rounds": rounds, "rounds_per_s": rounds / elapsed if rounds else None,

@@ -1,8 +1,10 @@
 """Robocode-like matches between scripted and PAL teams, outside TorchRL (``scripts/battle.py``).
 
-``play`` runs B battles of ``rounds`` rounds each, all battles advancing together one turn per
-step, and reports every round's decisive turn and winner plus per-team totals. ``"random"`` is a
-PAL team whose agents choose uniformly random actions from the battles' EXPLORATION streams.
+``play`` runs B battles of ``rounds`` rounds each and reports every round's decisive turn and
+winner plus per-team totals: on numba with the compiled match kernel, many turns per call
+(``paltorch.compiled.match``), elsewhere all battles advancing together one turn per step
+(``play_turn_by_turn``; both give the same numbers on numba). ``"random"`` is a PAL team whose
+agents choose uniformly random actions from the battles' EXPLORATION streams.
 """
 
 from __future__ import annotations
@@ -97,6 +99,7 @@ class Match:
         self._choose = {role: self.state.alive & ~lineup.scripted for role in ROLES}
         self._has_pal = bool((~lineup.scripted).any())  # any PAL robot to draw actions for
         self.compiled = None
+        self._tally = None  # advance's figures on numba (paltorch.compiled.match.MatchArrays)
         if backend == "numba":  # the compiled engine runs both teams' programs and the arena in one kernel
             from paltorch.compiled.engine import CompiledBattles
 
@@ -124,6 +127,31 @@ class Match:
         self._choose = {role: report.choose[role] & ~lineup.scripted for role in ROLES}
         return events
 
+    def advance(self, turns: int) -> int:
+        """``turns`` turns of every battle, each round followed by the next as it ends (``step``, then
+        ``restart`` of the battles whose round is over). Returns the number of rounds that ended.
+
+        On numba one kernel call plays them all (``paltorch.compiled.match``), with the same numbers
+        as ``turns`` steps; ``events`` then hold the last turn's only."""
+        _check_count("turns", turns)
+        if self.compiled is None:
+            ended = 0
+            for _ in range(turns):
+                self.step()
+                over = self.state.round_done
+                n = int(over.sum())
+                if n:
+                    self.restart(over)
+                    ended += n
+            return ended
+        from paltorch.compiled import match as compiled_match
+
+        if self._tally is None:
+            self._tally = compiled_match.match_arrays(self.battles, self.num_robots, 0)
+        before = int(self._tally.played.sum())
+        compiled_match.play_turns(self.compiled, self._tally, turns, has_pal=self._has_pal)
+        return int(self._tally.played.sum()) - before
+
     def restart(self, over: Tensor) -> None:
         """Starts the next round of the battles in ``over`` ``[B]`` (bool)."""
         if self.compiled is not None:
@@ -150,11 +178,48 @@ def play(
 ) -> MatchResult:
     """Plays ``battles`` battles of ``rounds`` rounds of team a (robots 0..R-1) against team b.
 
-    The keys are ``Match``'s; every battle plays on until all have played ``rounds`` rounds."""
+    The keys are ``Match``'s; every battle plays on until all have played ``rounds`` rounds (on
+    numba in the compiled match kernel, elsewhere ``play_turn_by_turn``)."""
     _check_teams(team_a, team_b)
     _check_count("rounds", rounds)
     match = Match(team_a, team_b, battles, seed, arena, tactics, robots_per_team, robocode_names, backend)
-    b, dt, dev = battles, match.dtype, match.state.alive.device
+    if match.compiled is not None:
+        return _play_compiled(match, rounds)
+    return play_turn_by_turn(match, rounds)
+
+
+# Turns per kernel call of _play_compiled: a call returns to Python (Ctrl-C) within about a second.
+_TURNS_PER_CALL = 1000
+
+
+def _play_compiled(match: Match, rounds: int) -> MatchResult:
+    """``play_turn_by_turn``'s result from the compiled match kernel, many turns per call."""
+    from paltorch.compiled import match as compiled_match
+
+    b = match.battles
+    m = compiled_match.match_arrays(b, match.num_robots, rounds)
+    per_battle = torch.zeros(b, dtype=torch.int64)
+    while bool((m.played < rounds).any()):
+        compiled_match.play_turns(match.compiled, m, _TURNS_PER_CALL, rounds, match._has_pal)
+        per_battle += torch.from_numpy(m.turns)
+    turns = int(per_battle.max()) * b
+    out = [
+        {"battle": i, "round": c, "decided_turn": int(m.decided_turn[i, c]),
+         "winner": WINNER_NAMES[int(m.round_winner[i, c])]}
+        for i in range(b) for c in range(rounds)
+    ]  # fmt: skip
+    won = [sum(row["winner"] == w for row in out) for w in ("a", "b")]
+    return MatchResult(
+        rounds=out, rounds_won=won, draws=sum(row["winner"] == "draw" for row in out),
+        survivors=torch.from_numpy(m.survivors).sum(0).tolist(),
+        bullet_damage=torch.from_numpy(m.damage).to(match.dtype).sum(0).tolist(),
+        shots=torch.from_numpy(m.shots).sum(0).tolist(), hits=torch.from_numpy(m.hits).sum(0).tolist(), turns=turns,
+    )  # fmt: skip
+
+
+def play_turn_by_turn(match: Match, rounds: int) -> MatchResult:
+    """``play`` of a fresh ``match``, all battles advancing together one ``Match.step`` at a time."""
+    b, dt, dev = match.battles, match.dtype, match.state.alive.device
     team_of = (match.state.team > 0).to(torch.int64)  # [B, N] 0 = team a, 1 = team b
     played = torch.zeros(b, dtype=torch.int64, device=dev)
     winner = torch.zeros(b, dtype=torch.int64, device=dev)  # [B] 0 draw, 1 a, 2 b (at the decisive turn)
