@@ -5,8 +5,10 @@ ns. A fresh install measures it at start (about 3 ms here); on a busy 2-core mac
 ("SYSTEM: <robot> skipped turn <t>"), so battles default to 50 ms, as the validation runs use.
 
 Robot and team jars go into ``robots/``. Robocode 1.9.3.9 keeps what it found there in
-``robots/robot.database``; it is deleted whenever a jar is added or replaced, so that the next battle
-rebuilds it and finds the new jar. A jar's robots keep their data files in ``robots/.data/<package>/``;
+``robots/robot.database`` and rescans ``robots/`` at start: a new jar, or a jar replaced under the same
+name, was found with the old database in place (checked with a probe team). The database is still dropped
+whenever a jar is added or replaced, so that nothing stale can be read from it (a rebuild costs well under
+a second). A jar's robots keep their data files in ``robots/.data/<package>/``;
 Robocode never replaces a data file once it is there, so a re-deployed jar keeps the old files in a reused
 working dir (a fresh one per battle, the default of ``play_battle``, has none).
 """
