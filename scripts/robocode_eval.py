@@ -27,24 +27,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from paltorch.config import ConfigError  # noqa: E402
 from paltorch.robocode.battle import RobocodeBattleError  # noqa: E402
+from paltorch.robocode.compare import format_tests  # noqa: E402
 from paltorch.robocode.export import ExportError, read_case  # noqa: E402
 from paltorch.robocode.tools import RobocodeMissing, find_tools  # noqa: E402
-
-
-def test_table(tests: list[dict]) -> str:
-    """The tests as a text table."""
-    lines = [f"{'quantity':<14}{'real':>20}{'paltorch':>20}{'KS p':>9}{'Welch p':>9}  verdict"]
-    for t in tests:
-        if "rate_real" in t:
-            real, pal = f"{t['rate_real']:.3f} (n={t['n_real']})", f"{t['rate_paltorch']:.3f} (n={t['n_paltorch']})"
-            ks, w = "", f"{t['fisher_p']:.3f}"
-        else:
-            real = f"{t['mean_real']:.4f} ± {t['se_real']:.4f}"
-            pal = f"{t['mean_paltorch']:.4f} ± {t['se_paltorch']:.4f}"
-            ks = "-" if t["ks_p"] is None else f"{t['ks_p']:.3f}"
-            w = "-" if t["welch_p"] is None else f"{t['welch_p']:.3f}"
-        lines.append(f"{t['quantity']:<14}{real:>20}{pal:>20}{ks:>9}{w:>9}  {'agree' if t['passed'] else 'DIFFER'}")
-    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -78,7 +63,7 @@ def main(argv: list[str] | None = None) -> int:
         real, pal = out["real"], out["paltorch"]
         print(f"{out['case']}, replication {out['replication']}: {len(real['team_ed'])} real rounds "
               f"({real['seconds']:.0f} s), {len(pal['team_ed'])} paltorch rounds ({pal['seconds']:.1f} s)")  # fmt: skip
-        print(test_table(out["tests"]))
+        print(format_tests(out["tests"]))
         print(f"Robocode: {real['skipped_turns']} skipped turns, robot errors: {real['errors'] or 'none'}, "
               f"data files read: {real['data_files_read']}")  # fmt: skip
     return 0 if out["passed"] else 1

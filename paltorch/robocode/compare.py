@@ -82,3 +82,19 @@ def compare_rates(quantity: str, real, paltorch, level: float = LEVEL) -> RateTe
     table = [[int(a.sum()), int(a.size - a.sum())], [int(b.sum()), int(b.size - b.sum())]]
     p = float(stats.fisher_exact(table).pvalue)
     return RateTest(quantity, int(a.size), int(b.size), float(a.mean()), float(b.mean()), p, p >= level)
+
+
+def format_tests(tests: list[dict]) -> str:
+    """The tests as a text table."""
+    lines = [f"{'quantity':<28}{'real':>20}{'paltorch':>20}{'KS p':>9}{'Welch p':>9}  verdict"]
+    for t in tests:
+        if "rate_real" in t:
+            real, pal = f"{t['rate_real']:.3f} (n={t['n_real']})", f"{t['rate_paltorch']:.3f} (n={t['n_paltorch']})"
+            ks, w = "", f"{t['fisher_p']:.3f}"
+        else:
+            real = f"{t['mean_real']:.4f} ± {t['se_real']:.4f}"
+            pal = f"{t['mean_paltorch']:.4f} ± {t['se_paltorch']:.4f}"
+            ks = "-" if t["ks_p"] is None else f"{t['ks_p']:.3f}"
+            w = "-" if t["welch_p"] is None else f"{t['welch_p']:.3f}"
+        lines.append(f"{t['quantity']:<28}{real:>20}{pal:>20}{ks:>9}{w:>9}  {'agree' if t['passed'] else 'DIFFER'}")
+    return "\n".join(lines)

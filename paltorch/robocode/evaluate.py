@@ -108,3 +108,38 @@ def evaluate(ct: CaseTables, cfg, rounds: int, battles: int = 25, seed: int = 0,
         "real": real, "paltorch": pal, "tests": tests,
         "passed": tests[0]["passed"],  # the issue's criterion: KS and Welch on the PAL team's ED
     }  # fmt: skip
+
+
+def _window_tests(name: str, real: np.ndarray, pal: np.ndarray, lo: int, hi: int) -> list[dict]:
+    """Rounds ``lo .. hi - 1`` of ``[R, M]`` team EDs: KS and Welch on the pooled rounds, and Welch on
+    the replications' means (the independent units of a learning run)."""
+    return [
+        compare_samples(f"{name} (rounds)", real[:, lo:hi], pal[:, lo:hi]).as_dict(),
+        compare_samples(f"{name} (replication means)", real[:, lo:hi].mean(1), pal[:, lo:hi].mean(1)).as_dict(),
+    ]
+
+
+def learn(ct: CaseTables, cfg, replications: int, rounds: int, seed: int = 0, jobs: int = 2, window: int = 40) -> dict:
+    """The paper's system rebuilt: ``replications`` real battles of ``rounds`` rounds, the robots learning
+    from ``ct``'s (empty) tables, against the same case learning in paltorch (``replications`` battles);
+    the per-replication, per-round team EDs and the tests of the first and last ``window`` rounds."""
+    plan = [(rounds, seed + k + 1) for k in range(replications)]
+    results, info, real_s = play_real(ct, True, plan, jobs, seed)
+    real = real_rounds(results)
+    real["seconds"] = real_s
+    pal_cfg = case_config(cfg, ct.case["name"], replications, rounds, seed, greedy=False)
+    pal = _paltorch_rounds(play_case(pal_cfg, None))
+    w = min(window, rounds)
+    r_ed, p_ed = np.asarray(real["team_ed"]), np.asarray(pal["team_ed"])  # [R, M]
+    tests = [
+        *_window_tests(f"first {w}", r_ed, p_ed, 0, w),
+        *_window_tests(f"last {w}", r_ed, p_ed, rounds - w, rounds),
+        compare_samples("all rounds", r_ed, p_ed).as_dict(),
+        compare_samples("opponent, all rounds", np.asarray(real["opponent_ed"]), np.asarray(pal["opponent_ed"])).as_dict(),
+        compare_rates("win_rate", np.equal(real["winner"], 0), np.equal(pal["winner"], 0)).as_dict(),
+    ]
+    return {
+        "case": ct.case["name"], "team": info.team, "replications": replications, "rounds": rounds,
+        "real": real, "paltorch": pal, "tests": tests,
+        "passed": all(t["passed"] for t in tests[:4]),  # first and last window: pooled rounds and means
+    }  # fmt: skip
