@@ -48,8 +48,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"robocode_eval.py: --{key} must be >= 1, got {getattr(args, key)}", file=sys.stderr)
             return 2
     try:
-        find_tools()
         ct = read_case(args.run_dir, args.replication, args.case)
+        find_tools()
         from paltorch.robocode.evaluate import evaluate
         from paltorch.robocode.paltorch_side import run_config
 

@@ -38,6 +38,7 @@ CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 def compose_case(overrides: list[str]):
     """The ``TrainConfig`` of ``conf/config.yaml`` with ``overrides`` (checked as train.py checks them)."""
     from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
     from hydra.errors import HydraException
     from omegaconf import OmegaConf
     from omegaconf.errors import OmegaConfBaseException
@@ -50,6 +51,7 @@ def compose_case(overrides: list[str]):
     if problem:
         raise ConfigError(problem)
     register_configs(CONF_DIR)
+    GlobalHydra.instance().clear()
     try:
         with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
             cfg = compose("config", overrides=[*overrides, f"out_dir={tempfile.gettempdir()}"])
@@ -76,8 +78,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"robocode_learn.py: --{key} must be >= 1, got {getattr(args, key)}", file=sys.stderr)
             return 2
     try:
-        find_tools()
         cfg, case = compose_case(overrides)
+        find_tools()
         from paltorch.robocode.evaluate import learn
         from paltorch.robocode.export import fresh_case
 

@@ -5,16 +5,21 @@ classes, ``paltorch/PalRobot.properties``, the team file ``paltorch/PalTeam.team
 ``paltorch.PalRobot``; the first listed is the leader) and the robot's data folder
 ``paltorch/PalRobot.data/``, which Robocode copies into the robot's writable folder on first use:
 
-- ``pal.properties``: the learner (alpha, gamma, epsilon), ``learn``, the [A] tactics, a seed, and
-  per team and robot the Eq. 3 factors of every role's actions (``factor`` multiplies a base
-  reward >= 0, ``loss_factor`` a negative one, as ``learner.reward_adjustment`` says);
-- ``q_t<T>_r<R>.bin``: robot R of team T's three Q-tables, commander, driver, gunner, each
-  ``[72, A]`` row-major big-endian float64 (``Settings.readTables``).
+- ``pal_<version>.properties``: the learner (alpha, gamma, epsilon), ``learn``, the [A] tactics, a
+  seed, and per team and robot the Eq. 3 factors of every role's actions (``factor`` multiplies a
+  base reward >= 0, ``loss_factor`` a negative one, as ``learner.reward_adjustment`` says);
+- ``q_<version>_t<T>_r<R>.bin``: robot R of team T's three Q-tables, commander, driver, gunner,
+  each ``[72, A]`` row-major big-endian float64 (``Settings.readTables``).
+
+``<version>`` is a digest of the files' content, also the robot's and the team's ``version``:
+Robocode 1.9.3.9 keeps one data folder per robot class (``robots/.data/paltorch/PalRobot.data/``),
+shared by every jar of the class, so each export's files carry its version in their names, and
+two exports in one ``robots/`` folder (or one battle) never read each other's.
 
 Team 0 is the case's PAL team; a case whose opponent is a PAL team (Study II) adds team 1, played by
 a second copy of the team in the same battle (``PalRobot``'s numbering rule). Greedy by default
 (epsilon 0, no learning); ``learn=True`` keeps the case's epsilon and learns, writing
-``learned_t<T>_r<R>.bin`` at the battle's end. Robocode's data quota (200,000 bytes per robot
+``learned_<version>_t<T>_r<R>.bin`` at the battle's end. Robocode's data quota (200,000 bytes per robot
 class, ``robocode.robot.filesystem.quota``) must hold the files and, when learning, the learned
 tables: an export that would not fit is refused.
 """
@@ -43,7 +48,6 @@ ROBOT_CLASS = f"{PACKAGE}.PalRobot"
 TEAM_CLASS = f"{PACKAGE}.PalTeam"
 SOURCES = Path(__file__).resolve().parents[2] / "robocode" / PACKAGE  # the Java robot's sources
 DATA_QUOTA = 200_000  # bytes per robot class: Robocode's robocode.robot.filesystem.quota default
-SETTINGS_FILE = "pal.properties"
 TACTICS_KEYS = (
     "commander_turns", "radar_lock_factor", "move_distance", "random_distance_min", "random_distance_max",
     "driver_max_turns", "idle_turns", "aim_tolerance_deg", "fire_power", "gunner_max_turns", "recent_turns",
@@ -146,13 +150,12 @@ def _numbers(values) -> str:
     return ",".join(repr(float(v)) for v in values)
 
 
-def settings_text(ct: CaseTables, learn: bool, seed: int, tag: str) -> str:
-    """``pal.properties`` of an export (``robocode/paltorch/Settings.java`` reads it)."""
+def settings_text(ct: CaseTables, learn: bool, seed: int) -> str:
+    """``pal_<version>.properties`` of an export (``robocode/paltorch/Settings.java`` reads it)."""
     rec = ct.case
     learner = rec["learner"]
     lines = [
         f"# paltorch export: case {rec['name']}, replication {ct.replication}",
-        f"tag={tag}",
         f"teams={len(ct.pal_teams)}",
         f"robots={rec['arena']['robots_per_team']}",
         f"learner.alpha={float(learner['alpha'])!r}",
@@ -171,18 +174,18 @@ def settings_text(ct: CaseTables, learn: bool, seed: int, tag: str) -> str:
 
 
 def tables_bytes(ct: CaseTables, team: int, robot: int) -> bytes:
-    """``q_t<T>_r<R>.bin``: the three tables of one robot, big-endian float64, roles in ROLES order."""
+    """``q_<version>_t<T>_r<R>.bin``: the three tables of one robot, big-endian float64, roles in ROLES order."""
     return b"".join(np.ascontiguousarray(ct.tables[role][team, robot], dtype=">f8").tobytes() for role in ROLES)
 
 
-def data_files(ct: CaseTables, learn: bool, seed: int, tag: str) -> dict[str, bytes]:
+def data_files(ct: CaseTables, learn: bool, seed: int, version: str) -> dict[str, bytes]:
     """The data folder's files, by name."""
     files = {}
     robots = ct.case["arena"]["robots_per_team"]
     for slot, team in enumerate(ct.pal_teams):
         for r in range(robots):
-            files[f"q_t{slot}_r{r}.bin"] = tables_bytes(ct, team, r)
-    files[SETTINGS_FILE] = settings_text(ct, learn, seed, tag).encode()
+            files[f"q_{version}_t{slot}_r{r}.bin"] = tables_bytes(ct, team, r)
+    files[f"pal_{version}.properties"] = settings_text(ct, learn, seed).encode()
     return files
 
 

@@ -3,31 +3,31 @@
 from __future__ import annotations
 
 import hashlib
-import os
 import shutil
 import subprocess
 import tempfile
 from pathlib import Path
 
+from paltorch.robocode.build import cache_dir
 from paltorch.robocode.tools import find_tools
 
 ROBOCODE_VERSION = "1.9.3.9"
 JAVA_RELEASE = "8"  # class files that Robocode runs on any Java >= 8 (RoboRumble's advice)
-CACHE = Path(os.environ.get("PALTORCH_CACHE", Path.home() / ".cache" / "paltorch")) / "robot-classes"
 
 
 def compile_sources(sources: list[Path]) -> dict[str, bytes]:
     """The class files of ``sources`` (path in a jar -> bytes), built with ``javac --release 8``
-    against Robocode's jar once per content of the sources (in ``CACHE``). Raises ``RobocodeMissing``
+    against Robocode's jar once per content of the sources (in ``build.cache_dir()``). Raises ``RobocodeMissing``
     without a JDK or Robocode, ``RuntimeError`` with javac's first lines when they do not compile."""
     tools = find_tools()
     digest = hashlib.sha256(JAVA_RELEASE.encode())
     for path in sources:
         digest.update(path.name.encode() + path.read_bytes())
-    out = CACHE / digest.hexdigest()[:16]
+    cache = cache_dir() / "robot-classes"
+    out = cache / digest.hexdigest()[:16]
     if not (out / ".complete").is_file():
-        CACHE.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(dir=CACHE))
+        cache.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(dir=cache))
         cmd = [str(tools.javac), "-nowarn", "--release", JAVA_RELEASE, "-encoding", "UTF-8", "-cp", str(tools.jar),
                "-d", str(tmp), *map(str, sources)]  # fmt: skip
         done = subprocess.run(cmd, capture_output=True, text=True)

@@ -22,7 +22,6 @@ import java.io.DataOutputStream;
 import java.io.File;
 import java.io.IOException;
 import java.io.InputStream;
-import java.io.OutputStream;
 import java.io.Serializable;
 import java.util.ArrayList;
 import java.util.HashMap;
@@ -57,6 +56,7 @@ public class PalRobot extends TeamRobot {
     /** What persists across rounds, by robot name (statics live as long as the battle). */
     private static final Map<String, Learner> LEARNERS = new HashMap<>();
     private static Settings settings;
+    private static String version;
 
     /** A team message (DESIGN §3.3): hello, or the new target and / or the attacker of a cry for help. */
     static final class Note implements Serializable {
@@ -122,8 +122,8 @@ public class PalRobot extends TeamRobot {
     /** The settings and this robot's tables (data files, read once per battle). */
     private void load() throws IOException {
         if (settings == null) {
-            refreshStaleData();
-            settings = Settings.read(getDataFile(Settings.FILE));
+            version = exportVersion();
+            settings = Settings.read(getDataFile(Settings.settingsFile(version)));
         }
         int copy = 1;
         Matcher m = COPY_NUMBER.matcher(getName());
@@ -132,7 +132,7 @@ public class PalRobot extends TeamRobot {
         index = (copy - 1) % settings.robots;
         learner = LEARNERS.get(getName());
         if (learner == null) {
-            String file = Settings.tablesFile("q", team, index);
+            String file = Settings.tablesFile("q", version, team, index);
             double[][][] q = Settings.readTables(getDataFile(file));
             double[][] f = new double[Rules.NUM_ROLES][], lf = new double[Rules.NUM_ROLES][];
             for (int r = 0; r < Rules.NUM_ROLES; r++) {
@@ -141,40 +141,24 @@ public class PalRobot extends TeamRobot {
             }
             learner = new Learner(q, f, lf, settings, settings.seed * 1000003L + copy);
             LEARNERS.put(getName(), learner);
-            out.println("PAL loaded " + Settings.FILE + " and " + file + ": " + settings.tag + ", team " + team
+            out.println("PAL loaded " + Settings.settingsFile(version) + " and " + file + ": team " + team
                     + " robot " + index + (settings.learn ? ", learning" : ", greedy") + ", epsilon "
                     + settings.epsilon);
         }
     }
 
     /**
-     * Robocode copies a data file from the jar only when it is not in the data folder yet, and names
-     * the folder after the jar's file name: a new export under an old jar name would play the old
-     * files. So when the folder's settings carry another export's tag than the jar's, every data
-     * file is copied from the jar again.
+     * The export's version (robot.version of PalRobot.properties in the jar): the data files carry
+     * it in their names, so several exports of this class share Robocode's one data folder of the
+     * class (robots/.data/paltorch/PalRobot.data/ in 1.9.3.9) without reading each other's files.
      */
-    private void refreshStaleData() throws IOException {
-        Properties bundled = new Properties();
-        try (InputStream in = getClass().getResourceAsStream("PalRobot.data/" + Settings.FILE)) {
-            if (in == null) return; // not run from a jar
-            bundled.load(in);
+    private String exportVersion() throws IOException {
+        Properties p = new Properties();
+        try (InputStream in = getClass().getResourceAsStream("PalRobot.properties")) {
+            if (in == null) throw new IOException("PalRobot.properties is not beside the class (run the exported jar)");
+            p.load(in);
         }
-        String tag = bundled.getProperty("tag", "");
-        if (tag.equals(Settings.read(getDataFile(Settings.FILE)).tag)) return;
-        List<String> names = new ArrayList<>();
-        names.add(Settings.FILE);
-        int teams = Integer.parseInt(bundled.getProperty("teams").trim());
-        int robots = Integer.parseInt(bundled.getProperty("robots").trim());
-        for (int t = 0; t < teams; t++)
-            for (int r = 0; r < robots; r++) names.add(Settings.tablesFile("q", t, r));
-        for (String name : names) {
-            try (InputStream in = getClass().getResourceAsStream("PalRobot.data/" + name);
-                 OutputStream o = new RobocodeFileOutputStream(getDataFile(name))) {
-                byte[] buf = new byte[8192];
-                for (int k; (k = in.read(buf)) > 0; ) o.write(buf, 0, k);
-            }
-        }
-        out.println("PAL refreshed the data files from the jar (another export's were there): " + tag);
+        return p.getProperty("robot.version", "").trim();
     }
 
     private void send(Note note) {
@@ -474,7 +458,7 @@ public class PalRobot extends TeamRobot {
     @Override
     public void onBattleEnded(BattleEndedEvent e) {
         if (settings == null || !settings.learn || learner == null) return;
-        String name = Settings.tablesFile("learned", team, index);
+        String name = Settings.tablesFile("learned", version, team, index);
         File file = getDataFile(name);
         try (DataOutputStream o = new DataOutputStream(new BufferedOutputStream(new RobocodeFileOutputStream(file)))) {
             for (double[][] table : learner.q)

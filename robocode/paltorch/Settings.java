@@ -8,19 +8,16 @@ import java.io.InputStream;
 import java.util.Properties;
 
 /**
- * A PAL team's settings, read from the robot's data file {@code pal.properties} (written by
- * scripts/export_robocode.py): the learner (Eq. 1), the [A] tactics, and per team and robot the
+ * A PAL team's settings, read from the robot's data file {@code pal_<version>.properties} (written
+ * by scripts/export_robocode.py): the learner (Eq. 1), the [A] tactics, and per team and robot the
  * Eq. 3 factors of every role's actions. Keys name what they set; a missing key is an error.
  */
 final class Settings {
-    static final String FILE = "pal.properties";
-
     final int teams; // the teams the file holds: 1, or 2 for a case whose opponent is a PAL team too
     final int robots; // robots per team
     final double alpha, gamma, epsilon;
     final boolean learn; // keep learning (Eq. 1) and write the tables at the battle's end
     final long seed;
-    final String tag; // the export's tag (case, replication), printed when the robot starts
 
     // tactics (paltorch.robots.tactics.Tactics)
     final int commanderTurns, driverMaxTurns, idleTurns, gunnerMaxTurns, recentTurns;
@@ -38,7 +35,6 @@ final class Settings {
         epsilon = real("learner.epsilon");
         learn = Boolean.parseBoolean(text("learn"));
         seed = Long.parseLong(text("seed"));
-        tag = text("tag");
         commanderTurns = integer("tactics.commander_turns");
         radarLockFactor = real("tactics.radar_lock_factor");
         moveDistance = real("tactics.move_distance");
@@ -69,9 +65,14 @@ final class Settings {
         return out;
     }
 
-    /** The data file of the Q-tables of robot r of team t (the learned ones: {@code learned_...}). */
-    static String tablesFile(String prefix, int t, int r) {
-        return prefix + "_t" + t + "_r" + r + ".bin";
+    /** The settings' data file of an export. */
+    static String settingsFile(String version) {
+        return "pal_" + version + ".properties";
+    }
+
+    /** The data file of the Q-tables of robot r of team t of an export (the learned ones: {@code learned_...}). */
+    static String tablesFile(String prefix, String version, int t, int r) {
+        return prefix + "_" + version + "_t" + t + "_r" + r + ".bin";
     }
 
     /** Q-tables {@code [3][S][A]} (roles in ROLES order, rows of big-endian doubles) from {@code file}. */
@@ -89,7 +90,7 @@ final class Settings {
 
     private String text(String key) {
         String v = p.getProperty(key);
-        if (v == null) throw new IllegalArgumentException(FILE + ": missing key " + key);
+        if (v == null) throw new IllegalArgumentException("the settings file has no key " + key);
         return v.trim();
     }
 
