@@ -29,7 +29,7 @@ _TORCH_ONLY = ("tests/arena/", "tests/robots/", "tests/report/", "tests/metrics/
                "tests/metrics/test_rounds.py", "tests/pal/", "tests/test_boundaries.py", "tests/test_conf.py",
                "tests/compiled/")  # fmt: skip  (tests/compiled compiles its own small kernels)
 # Under those folders, but they run the env and fused kernels: they wait for the warm-up.
-_NEEDS_ENV_KERNELS = ("tests/compiled/test_loop.py", "tests/pal/test_learning.py")
+_NEEDS_ENV_KERNELS = ("tests/compiled/test_loop.py", "tests/pal/test_learning.py", "tests/robots/test_match.py")
 _LOCK_ENV = "PALTORCH_WARMUP_LOCK"  # the lock file's path, inherited by xdist workers
 _WAITED: list[bool] = []
 _CREATED: list[str] = []  # lock files this process made (removed at its end)

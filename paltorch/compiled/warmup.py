@@ -6,8 +6,8 @@
 The first use of the compiled engine on a machine compiles its kernels, which takes minutes on
 a 2-core CPU; ``cache=True`` then keeps the machine code next to the sources (``__pycache__``, or
 ``NUMBA_CACHE_DIR``), and later processes load it in seconds. This runs the env (both opponents,
-a reset, turns and a partial reset), the fused training loop, the arena kernels and the
-torch-state wrappers on tiny inputs, so that a test session, a sweep or a benchmark starts from a warm cache. It prints the seconds taken.
+a reset, turns and a partial reset), the fused training loop, the arena kernels, the
+torch-state wrappers and the match kernel (``paltorch.compiled.match``) on tiny inputs, so that a test session, a sweep or a benchmark starts from a warm cache. It prints the seconds taken.
 """
 
 from __future__ import annotations
@@ -27,7 +27,8 @@ def warm(parts: tuple[str, ...] = PARTS) -> float:
     """Runs every compiled kernel of ``parts`` once; returns the seconds it took.
 
     ``fused``: a reset env and the fused training loop; ``engine``: the arena kernels, then the env's
-    step and partial reset (its reset kernel is usually in the cache by then, from ``fused``);
+    step and partial reset (its reset kernel is usually in the cache by then, from ``fused``) and
+    the match kernel of ``Match.advance`` / ``play``;
     ``env``: the env's step and partial reset alone."""
     t0 = time.perf_counter()
     for part in parts:
@@ -79,6 +80,7 @@ def _warm_engine() -> None:
     state, _ = step_state(state, Commands.idle(b, n))
     start_round_state(state, torch.tensor([True, False]))
     _warm_env()
+    _warm_match()
 
 
 def _warm_env() -> None:
@@ -91,6 +93,12 @@ def _warm_env() -> None:
         for role in ROLES:
             td[role, "action"] = torch.zeros_like(td[role, "mask"], dtype=torch.int64)
         _, td = env.step_and_maybe_reset(td)
+
+
+def _warm_match() -> None:
+    from paltorch.robots.match import Match
+
+    Match("random", "sample_team", 2, robots_per_team=2, backend="numba").advance(3)
 
 
 def main(argv: list[str] | None = None) -> int:
