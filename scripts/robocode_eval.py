@@ -64,7 +64,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{out['case']}, replication {out['replication']}: {len(real['team_ed'])} real rounds "
               f"({real['seconds']:.0f} s), {len(pal['team_ed'])} paltorch rounds ({pal['seconds']:.1f} s)")  # fmt: skip
         print(format_tests(out["tests"]))
-        print(f"Robocode: {real['skipped_turns']} skipped turns, robot errors: {real['errors'] or 'none'}, "
+        print(f"Robocode: {real['skipped_turns']} skipped turns, {real['troubled_rounds']} rounds with a robot that "
+              f"skipped turns or failed (left out), robot errors: {real['errors'] or 'none'}, "
               f"data files read: {real['data_files_read']}")  # fmt: skip
     return 0 if out["passed"] else 1
 

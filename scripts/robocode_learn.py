@@ -94,7 +94,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{out['case']}: {args.replications} x {args.rounds} rounds learning; real {real['seconds']:.0f} s, "
               f"paltorch {pal['seconds']:.1f} s")  # fmt: skip
         print(format_tests(out["tests"]))
-        print(f"Robocode: {real['skipped_turns']} skipped turns, robot errors: {real['errors'] or 'none'}, "
+        print(f"Robocode: {real['skipped_turns']} skipped turns, {real['troubled_rounds']} rounds with a robot that "
+              f"skipped turns or failed, robot errors: {real['errors'] or 'none'}, "
               f"data files read: {real['data_files_read']}")  # fmt: skip
     return 0 if out["passed"] else 1
 

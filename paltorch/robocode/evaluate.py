@@ -54,12 +54,15 @@ def play_real(ct: CaseTables, learn: bool, battles: list[tuple[int, int]], jobs:
 
 def real_rounds(results: list[BattleResult]) -> dict:
     """Per battle lists of the rounds' team ED (team 0, team 1), decided turn and winner (0 / 1 the
-    team, -1 a draw), and the robots' skipped turns and error lines."""
+    team, -1 a draw) and whether a robot skipped a turn or printed an error in the round
+    (``troubled``); the robots' skipped turns and error lines."""
     return {
         "team_ed": [[r.team_ed[0] for r in b.rounds] for b in results],
         "opponent_ed": [[r.team_ed[1] for r in b.rounds] for b in results],
         "decided_turn": [[r.decided_turn for r in b.rounds] for b in results],
         "winner": [[r.winner for r in b.rounds] for b in results],
+        "troubled": [[bool(r.troubled) for r in b.rounds] for b in results],
+        "troubled_rounds": int(sum(bool(r.troubled) for b in results for r in b.rounds)),
         "skipped_turns": int(sum(b.skipped_turns for b in results)),
         "errors": {name: list(lines) for b in results for name, lines in b.errors.items()},
         "data_files_read": all(
@@ -94,9 +97,13 @@ def evaluate(ct: CaseTables, cfg, rounds: int, battles: int = 25, seed: int = 0,
     real["seconds"] = real_s
     pal_cfg = case_config(cfg, ct.case["name"], battles, math.ceil(rounds / battles), seed, greedy=True)
     pal = _paltorch_rounds(play_case(pal_cfg, ct.tables))
-    for side in (real, pal):  # one list of rounds per side (greedy tables: the rounds are alike)
-        for key in ("team_ed", "opponent_ed", "decided_turn", "winner"):
-            side[key] = [v for row in side[key] for v in row]
+    # one list of rounds per side (greedy tables: the rounds are alike); a real round in which a robot
+    # skipped turns or failed (Robocode stops a robot after 30 skipped turns in a row) is left out
+    troubled = [v for row in real.pop("troubled") for v in row]
+    for key in ("team_ed", "opponent_ed", "decided_turn", "winner"):
+        flat = [v for row in real[key] for v in row]
+        real[key] = [v for v, bad in zip(flat, troubled, strict=True) if not bad]
+        pal[key] = [v for row in pal[key] for v in row]
     tests = [
         compare_samples("team_ed", real["team_ed"], pal["team_ed"]).as_dict(),
         compare_samples("opponent_ed", real["opponent_ed"], pal["opponent_ed"]).as_dict(),
@@ -135,7 +142,9 @@ def learn(ct: CaseTables, cfg, replications: int, rounds: int, seed: int = 0, jo
         *_window_tests(f"first {w}", r_ed, p_ed, 0, w),
         *_window_tests(f"last {w}", r_ed, p_ed, rounds - w, rounds),
         compare_samples("all rounds", r_ed, p_ed).as_dict(),
-        compare_samples("opponent, all rounds", np.asarray(real["opponent_ed"]), np.asarray(pal["opponent_ed"])).as_dict(),
+        compare_samples(
+            "opponent, all rounds", np.asarray(real["opponent_ed"]), np.asarray(pal["opponent_ed"])
+        ).as_dict(),
         compare_rates("win_rate", np.equal(real["winner"], 0), np.equal(pal["winner"], 0)).as_dict(),
     ]
     return {

@@ -34,6 +34,7 @@ class RoundResult:
     turns: int  # RoundEndedEvent.getTurns(): the round's turns, with the ones after the decided turn
     robots: tuple[RobotRound, ...]
     team_ed: tuple[float, ...]  # per team, the mean of its robots' ed
+    troubled: tuple[int, ...] = ()  # robots (positions in ``robots``) with a skipped turn or an error line this round
 
 
 @dataclass(frozen=True)
@@ -85,7 +86,7 @@ def battle_result(record: dict, selected: tuple[str, ...], seed: int, process_s:
     """The ``BattleResult`` of one PalBattle JSON object."""
     rounds = tuple(
         RoundResult(r["round"], r["decided_turn"], r["winner"], r["turns"],
-                    tuple(RobotRound(**robot) for robot in r["robots"]), tuple(r["team_ed"]))
+                    tuple(RobotRound(**robot) for robot in r["robots"]), tuple(r["team_ed"]), tuple(r["troubled"]))
         for r in record["rounds"]
     )  # fmt: skip
     robots = tuple(

@@ -62,6 +62,7 @@ public class PalBattle {
         String name, teamName;
         int contestant;
         int skippedTurns;
+        boolean troubled;  // a skipped turn or an error line in this round's output
         long outputChars;
         final StringBuilder output = new StringBuilder();
         final List<String> errors = new ArrayList<>();
@@ -84,8 +85,13 @@ public class PalBattle {
         }
 
         private void line(String s) {
-            if (SKIPPED.matcher(s).matches()) skippedTurns++;
-            else if (ERROR.matcher(s).find() && errors.size() < ERROR_LINES_LIMIT) errors.add(s);
+            if (SKIPPED.matcher(s).matches()) {
+                skippedTurns++;
+                troubled = true;
+            } else if (ERROR.matcher(s).find()) {
+                troubled = true;
+                if (errors.size() < ERROR_LINES_LIMIT) errors.add(s);
+            }
         }
     }
 
@@ -196,6 +202,7 @@ public class PalBattle {
                         logs[0][i] = log;
                     }
                 }
+                for (RobotLog log : logs[0]) log.troubled = false;
                 deathTurn = new int[n];
                 Arrays.fill(deathTurn, -1);
                 finalEnergy = new double[n];
@@ -258,6 +265,13 @@ public class PalBattle {
                      .append(", \"energy_final\": ").append(num(finalEnergy[i]))
                      .append(", \"turns_fought\": ").append(fought)
                      .append(", \"ed\": ").append(num(ed)).append('}');
+                }
+                b.append("], \"troubled\": [");
+                boolean firstTrouble = true;
+                for (int i = 0; i < n; i++) {
+                    if (!logs[0][i].troubled) continue;
+                    b.append(firstTrouble ? "" : ", ").append(i);
+                    firstTrouble = false;
                 }
                 b.append("], \"team_ed\": [");
                 boolean first = true;
