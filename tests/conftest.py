@@ -24,10 +24,11 @@ import pytest
 
 os.environ.setdefault("RL_WARNINGS", "0")
 
-# Test modules that never run the compiled engine's kernels: they run first, beside the warm-up.
+# Test modules that never run the compiled engine's kernels: they run first, beside the warm-up
+# (tests/compiled compiles its own small kernels; tests/robocode/test_battle.py plays real Robocode only).
 _TORCH_ONLY = ("tests/arena/", "tests/robots/", "tests/report/", "tests/metrics/test_energy_derivative.py",
                "tests/metrics/test_rounds.py", "tests/pal/", "tests/test_boundaries.py", "tests/test_conf.py",
-               "tests/compiled/")  # fmt: skip  (tests/compiled compiles its own small kernels)
+               "tests/compiled/", "tests/robocode/test_battle.py", "tests/robocode/test_java_rules.py")  # fmt: skip
 # Under those folders, but they run the env and fused kernels: they wait for the warm-up.
 _NEEDS_ENV_KERNELS = ("tests/compiled/test_loop.py", "tests/pal/test_learning.py", "tests/robots/test_match.py")
 _LOCK_ENV = "PALTORCH_WARMUP_LOCK"  # the lock file's path, inherited by xdist workers
