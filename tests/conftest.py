@@ -89,6 +89,7 @@ def pytest_runtest_setup(item) -> None:
         with open(path) as f:  # blocks until the warm-up has exited (a failed one only costs the compile here)
             fcntl.flock(f, fcntl.LOCK_SH)
 
+
 TRACE_DIR = Path(__file__).parent / "data" / "robocode"
 
 
