@@ -23,6 +23,17 @@ overall and inside rounds. On numba one kernel call plays ``20,000 // B`` turns 
 least 1; ``paltorch.compiled.match``, with no PAL robot in the battle no actions are drawn); torch and
 pymunk step one turn per call.
 
+**The PAL team** (``--pal-rounds``, 0 skips it): the paper's system rebuilt, the Java PAL robots
+(``robocode/paltorch``) learning from empty tables in the default case (``python scripts/train.py``:
+personality none against MyFirstTeam) in one real battle of ``--pal-rounds`` rounds, one battle at a
+time as the paper ran it (``paltorch.robocode.play_battle``: a fresh working dir, 50 ms CPU constant), against
+paltorch's fused loop (``training.loop=fused``, numba) on the same case at ``--pal-sizes`` (B = 1, 25,
+600), for ``--seconds`` each after ``--warmup`` turns. Real Robocode's turns include the ~150 tail turns it
+plays after each decisive turn (the robots no longer act in them); paltorch plays none
+(``arena.round_tail_turns: 0``), so rounds/s is the ratio a user feels and turns/s the engines'.
+These rows have ``case: "pal"`` (the MyFirstTeam rows ``case: "myfirstteam"``) and ``x_turns`` /
+``x_rounds`` (paltorch over the rebuilt system).
+
 Rows (``--json``): ``engine`` (``robocode 1.9.3.9`` or ``paltorch``), ``backend``, ``B``, ``threads``,
 ``seconds``, ``battle_turns``, ``rounds``, ``rounds_per_s``, ``battle_turns_per_s`` and, for paltorch
 when the real engine ran, ``x_overall`` and ``x_in_rounds``. A benchmark, not a test. Bad input: one
@@ -157,6 +168,74 @@ def bench_paltorch(backend: str, b: int, threads: int, seconds: float, warmup: i
     }  # fmt: skip
 
 
+def bench_pal_real(rounds: int, seed: int) -> dict:
+    """The rebuilt paper system: one real battle of the Java PAL team learning from empty tables
+    (the default case) against MyFirstTeam."""
+    from paltorch.config import TrainConfig
+    from paltorch.robocode.evaluate import play_real
+    from paltorch.robocode.export import fresh_case
+
+    cfg = TrainConfig()
+    (results,), _, process_s = play_real(fresh_case(cfg, cfg.cases()[0]), True, [(rounds, seed)], 1, seed)
+    r = results
+    return {
+        "engine": "robocode 1.9.3.9", "backend": "java", "case": "pal", "B": 1, "threads": None,
+        "seconds": r.battle_s, "battle_turns": r.total_turns, "rounds": len(r.rounds),
+        "rounds_per_s": len(r.rounds) / r.battle_s, "battle_turns_per_s": r.total_turns / r.battle_s,
+        "in_rounds_s": r.in_rounds_s, "turns_per_s_in_rounds": r.total_turns / r.in_rounds_s,
+        "process_s": process_s, "skipped_turns": r.skipped_turns, "robot_errors": r.errors,
+    }  # fmt: skip
+
+
+def bench_pal_paltorch(b: int, threads: int, seconds: float, warmup: int, seed: int) -> dict:
+    """The default case's fused loop (``training.loop=fused``) at B battles, for ``seconds`` after
+    ``warmup`` turns."""
+    from paltorch.cases import CaseBatch
+    from paltorch.compiled.threads import set_threads
+    from paltorch.config import TrainConfig
+    from paltorch.loops.fused_loop import FusedLoop
+    from paltorch.robocode.paltorch_side import case_config
+    from paltorch.training import _build_run
+
+    torch.set_num_threads(threads)
+    set_threads(threads)
+    base = TrainConfig()
+    cfg = case_config(base, base.cases()[0].name, b, 1500, seed, greedy=False)
+    env, policy, learner, rec = _build_run(cfg, CaseBatch(cfg.cases(), b))
+    env.reset()
+    fused = FusedLoop(env, policy, learner, rec)
+    per_call = max(1, 20_000 // b)
+    if warmup:
+        fused.play(warmup)
+    rounds0 = int(rec.done_rounds.sum())
+    turns = 0
+    t0 = time.perf_counter()
+    with torch.no_grad():
+        while (elapsed := time.perf_counter() - t0) < seconds:
+            turns += fused.play(per_call)
+    rounds = int(rec.done_rounds.sum()) - rounds0
+    return {
+        "engine": "paltorch", "backend": "numba", "case": "pal", "B": b, "threads": threads, "seconds": elapsed,
+        "battle_turns": turns, "rounds": rounds, "rounds_per_s": rounds / elapsed if rounds else None,
+        "battle_turns_per_s": turns / elapsed,
+    }  # fmt: skip
+
+
+def pal_table(rows: list[dict]) -> str:
+    """The PAL rows as a table: paltorch over the rebuilt paper system in turns/s and rounds/s."""
+    lines = [f"{'PAL team (default case)':26s}{'B':>6s}{'rounds':>8s}{'rounds/s':>10s}{'turns/s':>12s}"
+             f"{'x turns':>10s}{'x rounds':>10s}"]  # fmt: skip
+    for r in rows:
+        rps = "-" if r["rounds_per_s"] is None else f"{r['rounds_per_s']:.2f}"
+        line = f"{r['engine'] + ' ' + r['backend']:26s}{r['B']:>6d}{r['rounds']:>8d}{rps:>10s}"
+        line += f"{r['battle_turns_per_s']:>12,.0f}"
+        if "x_turns" in r:
+            xr = "-" if r["x_rounds"] is None else f"{r['x_rounds']:.0f}x"
+            line += f"{r['x_turns']:>9.0f}x{xr:>10s}"
+        lines.append(line)
+    return "\n".join(lines)
+
+
 def table(rows: list[dict]) -> str:
     """The rows as a fixed-width table, the ratios against the real engine last."""
     head = f"{'engine':18s}{'backend':>8s}{'B':>6s}{'thr':>4s}{'rounds':>8s}{'rounds/s':>10s}{'turns/s':>12s}"
@@ -206,6 +285,8 @@ def main(argv: list[str] | None = None) -> int:
         "--cpu-constant-ms", default="auto",
         help="robots' per-turn CPU allowance in ms (robocode.cpu.constant); auto: Robocode measures its own",
     )  # fmt: skip
+    p.add_argument("--pal-rounds", type=int, default=40, help="rounds of the rebuilt PAL system's battle (0: none)")
+    p.add_argument("--pal-sizes", default="1,25,600", help="comma list of B of paltorch's PAL rows")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     args = p.parse_args(argv)
     cpu_constant_ms = None
@@ -225,6 +306,9 @@ def main(argv: list[str] | None = None) -> int:
         if backend not in BACKENDS:
             p.error(f"--backend: unknown backend {backend!r} (allowed: {', '.join(BACKENDS)})")
     sizes, threads = _int_list(p, "--sizes", args.sizes), _int_list(p, "--threads", args.threads)
+    pal_sizes = _int_list(p, "--pal-sizes", args.pal_sizes)
+    if args.pal_rounds < 0:
+        p.error(f"--pal-rounds must be >= 0, got {args.pal_rounds}")
 
     rows, skipped = [], None
     try:
@@ -245,11 +329,42 @@ def main(argv: list[str] | None = None) -> int:
                 rows.append(r)
                 if not args.json:
                     print(f"  {backend} B={b} threads={th}: {r['battle_turns_per_s']:,.0f} battle-turns/s", flush=True)
+    for r in rows:
+        r.setdefault("case", "myfirstteam")
+    pal_rows, pal_skipped = pal_benchmark(args, pal_sizes, threads[0])
     if args.json:
-        print(json.dumps({"rows": rows, "skipped": skipped}, indent=1))
+        print(
+            json.dumps({"rows": rows, "pal_rows": pal_rows, "skipped": skipped, "pal_skipped": pal_skipped}, indent=1)
+        )
     else:
         print(table(rows))
+        if pal_rows:
+            print(pal_table(pal_rows))
     return 0
+
+
+def pal_benchmark(args, sizes: list[int], threads: int) -> tuple[list[dict], str | None]:
+    """The PAL rows: the rebuilt system's battle (skipped, with the reason, without Robocode) and the fused loop."""
+    if args.pal_rounds == 0:
+        return [], None
+    from paltorch.robocode import RobocodeMissing
+
+    rows, skipped = [], None
+    try:
+        rows.append(bench_pal_real(args.pal_rounds, args.seed))
+    except RobocodeMissing as why:
+        skipped = f"the rebuilt PAL system skipped: {why}"
+        print(skipped, file=sys.stderr)
+    real = rows[0] if rows else None
+    for b in sizes:
+        r = bench_pal_paltorch(b, threads, args.seconds, args.warmup, args.seed)
+        if real is not None:
+            r["x_turns"] = r["battle_turns_per_s"] / real["battle_turns_per_s"]
+            r["x_rounds"] = None if r["rounds_per_s"] is None else r["rounds_per_s"] / real["rounds_per_s"]
+        rows.append(r)
+        if not args.json:
+            print(f"  PAL fused B={b} threads={threads}: {r['battle_turns_per_s']:,.0f} battle-turns/s", flush=True)
+    return rows, skipped
 
 
 if __name__ == "__main__":

@@ -18,7 +18,7 @@ ROBOCODE_JAR = Path("/usr/share/java/robocode.jar")
 
 def _bench(*args: str) -> subprocess.CompletedProcess:
     cmd = [sys.executable, "scripts/bench_robocode.py", "--sizes", "1,2", "--backend", "torch", "--threads", "1",
-           "--seconds", "0.3", "--warmup", "1", *args]  # fmt: skip
+           "--seconds", "0.3", "--warmup", "1", "--pal-rounds", "0", *args]  # fmt: skip
     return subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
 
 
@@ -62,3 +62,21 @@ def test_real_robocode_row_and_ratios(tmp_path):
     assert 0 < real["in_rounds_s"] <= real["seconds"] < real["process_s"]
     for r in ours:
         assert r["x_overall"] == pytest.approx(r["battle_turns_per_s"] / real["battle_turns_per_s"])
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(
+    shutil.which("javac") is None or not ROBOCODE_JAR.is_file(), reason="real Robocode not installed (a benchmark)"
+)
+def test_rebuilt_pal_system_rows_and_ratios(tmp_path):
+    out = _bench("--rounds", "1", "--workdir", str(tmp_path / "wd"), "--pal-rounds", "2", "--pal-sizes", "1,3",
+                 "--json")  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert doc["pal_skipped"] is None
+    real, *ours = doc["pal_rows"]
+    assert (real["engine"], real["case"], real["B"], real["rounds"]) == ("robocode 1.9.3.9", "pal", 1, 2)
+    assert real["skipped_turns"] == 0 and real["robot_errors"] == {}
+    assert [(r["engine"], r["backend"], r["B"]) for r in ours] == [("paltorch", "numba", 1), ("paltorch", "numba", 3)]
+    for r in ours:
+        assert r["x_turns"] == pytest.approx(r["battle_turns_per_s"] / real["battle_turns_per_s"])
