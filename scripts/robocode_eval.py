@@ -41,6 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--battles", type=int, default=25, help="paltorch battles B (default 25)")
     p.add_argument("--jobs", type=int, default=2, help="real Robocode JVMs at once (default 2)")
     p.add_argument("--seed", type=int, default=0, help="seed of both systems' random numbers")
+    p.add_argument("--plot", type=Path, default=None, help="also draw the comparison into this PNG")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     args = p.parse_args(argv)
     for key in ("rounds", "battles", "jobs"):
@@ -57,6 +58,10 @@ def main(argv: list[str] | None = None) -> int:
     except (ExportError, RobocodeMissing, ConfigError, RobocodeBattleError) as exc:
         print(f"robocode_eval.py: {exc}", file=sys.stderr)
         return 2
+    if args.plot is not None:
+        from paltorch.robocode.figures import ed_distributions
+
+        ed_distributions(out, args.plot)
     if args.json:
         print(json.dumps(out))
     else:

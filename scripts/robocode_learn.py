@@ -71,6 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--window", type=int, default=40, help="rounds of the first / last window (default 40)")
     p.add_argument("--jobs", type=int, default=2, help="real Robocode JVMs at once (default 2)")
     p.add_argument("--seed", type=int, default=0, help="seed of both systems' random numbers")
+    p.add_argument("--plot", type=Path, default=None, help="also draw the comparison into this PNG")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     args, overrides = p.parse_known_args(argv)
     for key in ("replications", "rounds", "window", "jobs"):
@@ -87,6 +88,10 @@ def main(argv: list[str] | None = None) -> int:
     except (ExportError, RobocodeMissing, ConfigError, RobocodeBattleError) as exc:
         print(f"robocode_learn.py: {exc}", file=sys.stderr)
         return 2
+    if args.plot is not None:
+        from paltorch.robocode.figures import learning_curves
+
+        learning_curves(out, args.plot)
     if args.json:
         print(json.dumps(out))
     else:
