@@ -212,7 +212,11 @@ def bench_pal_paltorch(b: int, threads: int, seconds: float, warmup: int, seed: 
     t0 = time.perf_counter()
     with torch.no_grad():
         while (elapsed := time.perf_counter() - t0) < seconds:
-            turns += fused.play(per_call)
+            played = fused.play(per_call)
+            if played == 0:  # every battle has played its 1500 rounds (B = 1 on a fast machine)
+                elapsed = time.perf_counter() - t0
+                break
+            turns += played
     rounds = int(rec.done_rounds.sum()) - rounds0
     return {
         "engine": "paltorch", "backend": "numba", "case": "pal", "B": b, "threads": threads, "seconds": elapsed,
