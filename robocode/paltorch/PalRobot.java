@@ -139,7 +139,7 @@ public class PalRobot extends TeamRobot {
                 f[r] = settings.factors(team, index, Rules.ROLE_NAMES[r], "factor");
                 lf[r] = settings.factors(team, index, Rules.ROLE_NAMES[r], "loss_factor");
             }
-            learner = new Learner(q, f, lf, settings, settings.seed * 1000003L + copy);
+            learner = new Learner(q, f, lf, settings, battleSeed(copy));
             LEARNERS.put(getName(), learner);
             out.println("PAL loaded " + Settings.settingsFile(version) + " and " + file + ": team " + team
                     + " robot " + index + (settings.learn ? ", learning" : ", greedy") + ", epsilon "
@@ -159,6 +159,18 @@ public class PalRobot extends TeamRobot {
             p.load(in);
         }
         return p.getProperty("robot.version", "").trim();
+    }
+
+    /**
+     * The seed of this robot's random numbers in this battle: the export's seed, the robot's copy
+     * number and its start position and heading in the first round, which Robocode draws from its
+     * own seeded random numbers (-DRANDOMSEED): the same battle seed gives the same numbers, and the
+     * battles (replications) of one export draw independent ones.
+     */
+    private long battleSeed(int copy) {
+        long h = settings.seed * 1000003L + copy;
+        for (double v : new double[] {getX(), getY(), getHeadingRadians()}) h = h * 31L + Double.doubleToLongBits(v);
+        return h;
     }
 
     private void send(Note note) {
