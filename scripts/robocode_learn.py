@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from paltorch.config import ConfigError  # noqa: E402
 from paltorch.robocode.battle import RobocodeBattleError  # noqa: E402
-from paltorch.robocode.compare import format_tests  # noqa: E402
+from paltorch.robocode.compare import format_tests, robocode_health  # noqa: E402
 from paltorch.robocode.export import ExportError  # noqa: E402
 from paltorch.robocode.tools import RobocodeMissing, find_tools  # noqa: E402
 
@@ -99,9 +99,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{out['case']}: {args.replications} x {args.rounds} rounds learning; real {real['seconds']:.0f} s, "
               f"paltorch {pal['seconds']:.1f} s")  # fmt: skip
         print(format_tests(out["tests"]))
-        print(f"Robocode: {real['skipped_turns']} skipped turns, {real['troubled_rounds']} rounds with a robot that "
-              f"skipped turns or failed, robot errors: {real['errors'] or 'none'}, "
-              f"data files read: {real['data_files_read']}")  # fmt: skip
+        print(robocode_health(real, left_out=False))
     return 0 if out["passed"] else 1
 
 

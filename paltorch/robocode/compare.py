@@ -98,3 +98,12 @@ def format_tests(tests: list[dict]) -> str:
             w = "-" if t["welch_p"] is None else f"{t['welch_p']:.3f}"
         lines.append(f"{t['quantity']:<28}{real:>20}{pal:>20}{ks:>9}{w:>9}  {'agree' if t['passed'] else 'DIFFER'}")
     return "\n".join(lines)
+
+
+def robocode_health(real: dict, left_out: bool) -> str:
+    """One line on the real battles: skipped turns, rounds with a troubled robot, error lines, data files."""
+    return (
+        f"Robocode: {real['skipped_turns']} skipped turns, {real['troubled_rounds']} rounds with a robot that "
+        f"skipped turns or failed{' (left out)' if left_out else ''}, robot errors: {real['errors'] or 'none'}, "
+        f"data files read: {real['data_files_read']}"
+    )
