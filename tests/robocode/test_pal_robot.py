@@ -114,9 +114,12 @@ def test_two_exports_share_the_data_folder_and_play_each_other(fast_run, robocod
 
 
 @pytest.mark.slow
-def test_greedy_evaluation_gives_both_sides_per_round(fast_run, robocode_tools, capsys):
-    code = robocode_eval.main([str(fast_run), "--rounds", "4", "--battles", "2", "--jobs", "2", "--json"])
+def test_greedy_evaluation_gives_both_sides_per_round(fast_run, robocode_tools, capsys, tmp_path):
+    plot = tmp_path / "ed.png"
+    code = robocode_eval.main([str(fast_run), "--rounds", "4", "--battles", "2", "--jobs", "2", "--json", "--plot",
+                               str(plot)])  # fmt: skip
     out = json.loads(capsys.readouterr().out)
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert code in (0, 1)
     assert len(out["real"]["team_ed"]) == 4 and len(out["paltorch"]["team_ed"]) == 4
     assert out["real"]["skipped_turns"] == 0 and out["real"]["errors"] == {} and out["real"]["data_files_read"]
@@ -166,3 +169,14 @@ def test_export_without_a_jdk_says_what_to_install(fast_run, tmp_path, monkeypat
     assert export_robocode.main([str(fast_run), "--out", str(tmp_path / "x.jar")]) == 2
     err = one_line_error(capsys)
     assert "'javac' (not on PATH)" in err and "apt-get install robocode default-jdk-headless" in err
+
+
+def test_learning_script_refuses_bad_input_in_one_line(capsys):
+    from scripts import robocode_learn
+
+    assert robocode_learn.main(["--replications", "0", "--rounds", "5"]) == 2
+    assert "--replications must be >= 1, got 0" in one_line_error(capsys)
+    assert robocode_learn.main(["--replications", "1", "--rounds", "1", "commander=XX"]) == 2
+    assert "commander" in one_line_error(capsys)
+    assert robocode_learn.main(["--replications", "1", "--rounds", "1", "experiment=paper"]) == 2
+    assert "robocode_learn.py plays one" in one_line_error(capsys)
