@@ -12,6 +12,7 @@ nav:
   - User guide: guide.md
   - Agent models: agent-models.md
   - Search and crossplay: search.md
+  - Real Robocode: robocode.md
   - Python API: api.md
   - Extending: extending.md
   - Architecture: architecture.md
@@ -26,6 +27,7 @@ nav:
       - paltorch.training: reference/training.md
       - paltorch.report: reference/report.md
       - paltorch.tune: reference/tune.md
+      - paltorch.robocode: reference/robocode.md
 plugins:
   - search
   - mkdocstrings:

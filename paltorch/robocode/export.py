@@ -11,7 +11,7 @@ classes, ``paltorch/PalRobot.properties``, the team file ``paltorch/PalTeam.team
 - ``q_<version>_t<T>_r<R>.bin``: robot R of team T's three Q-tables, commander, driver, gunner,
   each ``[72, A]`` row-major big-endian float64 (``Settings.readTables``).
 
-``<version>`` is a digest of the files' content, also the robot's and the team's ``version``:
+``<version>`` is a digest of the classes and the files' content, also the robot's and the team's ``version``:
 Robocode 1.9.3.9 keeps one data folder per robot class (``robots/.data/paltorch/PalRobot.data/``),
 shared by every jar of the class, so each export's files carry its version in their names, and
 two exports in one ``robots/`` folder (or one battle) never read each other's.
@@ -240,21 +240,21 @@ def export_case(ct: CaseTables, out: Path | str, learn: bool = False, seed: int 
     """
     if not ct.pal_teams:
         raise ExportError(f"case {ct.case['name']}: it has no PAL team to export")
-    digest = hashlib.sha256()
     probe = data_files(ct, learn, seed, "")
-    for name in sorted(probe):
-        digest.update(name.encode() + probe[name])
-    version = "x" + digest.hexdigest()[:8]  # one version per content: two exports can meet in one battle
-    files = data_files(ct, learn, seed, version)
     robots = ct.case["arena"]["robots_per_team"]
-    learned = sum(len(v) for k, v in files.items() if k.startswith("q_")) if learn else 0
-    size = sum(len(v) for v in files.values()) + learned
+    learned = sum(len(v) for k, v in probe.items() if k.startswith("q_")) if learn else 0
+    size = sum(len(v) for v in probe.values()) + learned
     if size > DATA_QUOTA:
         raise ExportError(
             f"the data files need {size:,} bytes ({len(ct.pal_teams)} team(s) x {robots} robots"
             f"{', with the learned tables' if learn else ''}), above Robocode's data quota of {DATA_QUOTA:,}"
         )
     classes = compile_sources(sorted(SOURCES.glob("*.java")))
+    digest = hashlib.sha256()
+    for name, data in [*sorted(classes.items()), *sorted(probe.items())]:
+        digest.update(name.encode() + data)
+    version = "x" + digest.hexdigest()[:8]  # one version per program and tables: two exports can meet in one battle
+    files = data_files(ct, learn, seed, version)
     description = f"PAL team of paltorch: {ct.case['name']}, replication {ct.replication}" + (
         ", learning" if learn else ""
     )
