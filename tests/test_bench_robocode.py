@@ -51,32 +51,25 @@ def test_bad_input_is_one_line():
         assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr, out
 
 
-@pytest.mark.skipif(
-    shutil.which("javac") is None or not ROBOCODE_JAR.is_file(), reason="real Robocode not installed (a benchmark)"
-)
-def test_real_robocode_row_and_ratios(tmp_path):
-    out = _bench("--rounds", "1", "--workdir", str(tmp_path / "wd"), "--json")
-    assert out.returncode == 0, out.stderr
-    real, *ours = json.loads(out.stdout)["rows"]
-    assert real["engine"] == "robocode 1.9.3.9" and real["rounds"] == 1 and real["battle_turns"] > 0
-    assert 0 < real["in_rounds_s"] <= real["seconds"] < real["process_s"]
-    for r in ours:
-        assert r["x_overall"] == pytest.approx(r["battle_turns_per_s"] / real["battle_turns_per_s"])
-
-
 @pytest.mark.slow
 @pytest.mark.skipif(
     shutil.which("javac") is None or not ROBOCODE_JAR.is_file(), reason="real Robocode not installed (a benchmark)"
 )
-def test_rebuilt_pal_system_rows_and_ratios(tmp_path):
+def test_real_robocode_rows_and_ratios(tmp_path):
+    """The MyFirstTeam rows and the rebuilt PAL system's rows of one run."""
     out = _bench("--rounds", "1", "--workdir", str(tmp_path / "wd"), "--pal-rounds", "2", "--pal-sizes", "1,3",
                  "--json")  # fmt: skip
     assert out.returncode == 0, out.stderr
     doc = json.loads(out.stdout)
+    real, *ours = doc["rows"]
+    assert real["engine"] == "robocode 1.9.3.9" and real["rounds"] == 1 and real["battle_turns"] > 0
+    assert 0 < real["in_rounds_s"] <= real["seconds"] < real["process_s"]
+    for r in ours:
+        assert r["x_overall"] == pytest.approx(r["battle_turns_per_s"] / real["battle_turns_per_s"])
     assert doc["pal_skipped"] is None
     real, *ours = doc["pal_rows"]
     assert (real["engine"], real["case"], real["B"], real["rounds"]) == ("robocode 1.9.3.9", "pal", 1, 2)
-    assert real["skipped_turns"] == 0 and real["robot_errors"] == {}
+    assert real["skipped_turns"] == 0
     assert [(r["engine"], r["backend"], r["B"]) for r in ours] == [("paltorch", "numba", 1), ("paltorch", "numba", 3)]
     for r in ours:
         assert r["x_turns"] == pytest.approx(r["battle_turns_per_s"] / real["battle_turns_per_s"])

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+ROBOCODE_STOP = "has not performed any actions in a reasonable amount of time"  # RobotPeer.checkSkippedTurn
+
 
 @dataclass(frozen=True)
 class RobotRound:
@@ -80,6 +82,18 @@ class BattleResult:
     def errors(self) -> dict[str, tuple[str, ...]]:
         """The error lines of each robot that has some."""
         return {r.name: r.errors for r in self.robots if r.errors}
+
+    @property
+    def failures(self) -> dict[str, tuple[str, ...]]:
+        """``errors`` without Robocode's line for a robot it stopped for a round (``ROBOCODE_STOP``): about
+        one round in 1,000 here, on an idle machine too, a robot does not act for 30 turns and Robocode
+        stops it, also when the robot has nothing to do with it (docs/robocode.md)."""
+        out = {}
+        for r in self.robots:
+            lines = tuple(line for line in r.errors if ROBOCODE_STOP not in line)
+            if lines:
+                out[r.name] = lines
+        return out
 
 
 def battle_result(record: dict, selected: tuple[str, ...], seed: int, process_s: float) -> BattleResult:

@@ -55,7 +55,7 @@ def test_mirror_rounds(mirror):
 
 
 def test_mirror_clean_and_timed(mirror):
-    assert mirror.skipped_turns == 0 and mirror.errors == {} and mirror.battle_errors == ()
+    assert mirror.skipped_turns == 0 and mirror.failures == {} and mirror.battle_errors == ()
     assert all("MyFirstDroid ready." in r.output for r in mirror.robots[1:5])  # what the droids print
     assert 0 < mirror.in_rounds_s <= mirror.battle_s < mirror.process_s
     assert len(mirror.scores) == 2 and sum(s["firsts"] for s in mirror.scores) <= 3
@@ -70,7 +70,7 @@ def test_probe_team_jar(robocode_tools, workdir, probe_team_jar):
     assert "probe: leader probe.Leader 1.0 round 0" in leader.output
     assert leader.skipped_turns >= 1 and "skipped turn 31" in leader.output  # it slept 150 ms in turn 30
     assert any("IllegalStateException: probe boom in round 0" in line for line in faulty.errors)
-    assert result.skipped_turns == leader.skipped_turns and set(result.errors) == {faulty.name}
+    assert result.skipped_turns == leader.skipped_turns and set(result.failures) == {faulty.name}
 
 
 def test_unknown_name(robocode_tools, tmp_path):

@@ -51,7 +51,8 @@ def pal_robots(battle):
 def test_an_exported_debug_run_plays_three_rounds_against_myfirstteam(fast_run, robocode_tools, tmp_path):
     info = export_team(fast_run, tmp_path / "pal_team.jar", replication=1)
     battle = play_battle([info.team, MYFIRSTTEAM], 3, seed=1, jars=[info.jar], tools=robocode_tools)
-    assert battle.errors == {} and battle.battle_errors == ()
+    assert battle.failures == {} and battle.battle_errors == ()
+    assert sum(bool(r.troubled) for r in battle.rounds) <= 1  # Robocode may stop a robot for a round (results.py)
     assert battle.skipped_turns == 0
     robots = pal_robots(battle)
     assert len(robots) == 5 and all(r.team == 0 for r in robots)
@@ -69,7 +70,7 @@ def test_a_learning_export_writes_its_tables_at_the_battle_end(fast_run, robocod
     info = export_team(fast_run, tmp_path / "pal_learning.jar", learn=True)
     wd = tmp_path / "wd"
     battle = play_battle([info.team, MYFIRSTTEAM], 2, seed=2, jars=[info.jar], workdir=wd, tools=robocode_tools)
-    assert battle.errors == {} and battle.skipped_turns == 0
+    assert battle.failures == {} and battle.skipped_turns == 0
     assert all("learning, epsilon 0.1" in r.output for r in pal_robots(battle))
     data = wd / "robots" / ".data" / "paltorch" / "PalRobot.data"
     exported = read_case(fast_run, 0).tables
@@ -87,7 +88,7 @@ def test_two_pal_teams_of_one_jar_tell_each_other_apart(robocode_tools, tmp_path
     assert ct.pal_teams == (0, 1)
     info = export_case(ct, tmp_path / "study2.jar", learn=True)
     battle = play_battle([info.team, info.team], 1, seed=3, jars=[info.jar], tools=robocode_tools)
-    assert battle.errors == {} and battle.skipped_turns == 0
+    assert battle.failures == {} and battle.skipped_turns == 0
     robots = pal_robots(battle)
     assert len(robots) == 10
     for k, robot in enumerate(robots):  # copy k + 1 of the class plays robot k % 5 of team k // 5
@@ -103,7 +104,7 @@ def test_two_exports_share_the_data_folder_and_play_each_other(fast_run, robocod
     wd = tmp_path / "wd"
     battle = play_battle([first.team, second.team], 1, seed=4, jars=[first.jar, second.jar], workdir=wd,
                          tools=robocode_tools)  # fmt: skip
-    assert battle.errors == {} and battle.skipped_turns == 0
+    assert battle.failures == {} and battle.skipped_turns == 0
     robots = pal_robots(battle)
     for k, robot in enumerate(robots):
         version = first.version if k < 5 else second.version
