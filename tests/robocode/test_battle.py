@@ -25,6 +25,7 @@ def mirror(robocode_tools, workdir):
     return play_battle(MIRROR, rounds=3, seed=1, workdir=workdir, tools=robocode_tools)
 
 
+@pytest.mark.slow
 def test_mirror_robots_and_teams(mirror):
     names = [r.name for r in mirror.robots]
     assert len(names) == 10 and [r.team for r in mirror.robots] == [0] * 5 + [1] * 5
@@ -36,6 +37,7 @@ def test_mirror_robots_and_teams(mirror):
     ] * 5
 
 
+@pytest.mark.slow
 def test_mirror_rounds(mirror):
     assert len(mirror.rounds) == 3 and [r.round for r in mirror.rounds] == [0, 1, 2]
     assert mirror.total_turns == sum(r.turns for r in mirror.rounds)
@@ -54,6 +56,7 @@ def test_mirror_rounds(mirror):
             assert math.isclose(rnd.team_ed[team], sum(eds) / len(eds), rel_tol=1e-12)
 
 
+@pytest.mark.slow
 def test_mirror_clean_and_timed(mirror):
     assert mirror.skipped_turns == 0 and mirror.failures == {} and mirror.battle_errors == ()
     assert all("MyFirstDroid ready." in r.output for r in mirror.robots[1:5])  # what the droids print
@@ -61,6 +64,7 @@ def test_mirror_clean_and_timed(mirror):
     assert len(mirror.scores) == 2 and sum(s["firsts"] for s in mirror.scores) <= 3
 
 
+@pytest.mark.slow
 def test_probe_team_jar(robocode_tools, workdir, probe_team_jar):
     result = play_battle(["sampleteam.MyFirstTeam", "probe.ProbeTeam"], rounds=1, seed=2, jars=[probe_team_jar],
                          workdir=workdir, tools=robocode_tools)  # fmt: skip
@@ -73,6 +77,7 @@ def test_probe_team_jar(robocode_tools, workdir, probe_team_jar):
     assert result.skipped_turns == leader.skipped_turns and set(result.failures) == {faulty.name}
 
 
+@pytest.mark.slow
 def test_unknown_name(robocode_tools, tmp_path):
     with pytest.raises(RobocodeBattleError, match="no robot or team matched sampleteam.NoSuchTeam") as e:
         play_battle(["sampleteam.MyFirstTeam", "sampleteam.NoSuchTeam"], rounds=1, seed=1, tools=robocode_tools)

@@ -128,6 +128,7 @@ def test_greedy_evaluation_gives_both_sides_per_round(fast_run, robocode_tools, 
     assert out["passed"] == out["tests"][0]["passed"]
 
 
+@pytest.mark.slow
 def test_greedy_paltorch_play_keeps_the_tables_and_is_repeatable(fast_run):
     ct = read_case(fast_run, 1)
     cfg = case_config(run_config(fast_run), ct.case["name"], 3, 2, seed=5, greedy=True)
@@ -151,6 +152,7 @@ def test_export_refuses_a_folder_that_is_not_a_run(tmp_path, capsys):
     assert "not a run folder" in one_line_error(capsys)
 
 
+@pytest.mark.slow
 def test_export_refuses_a_replication_out_of_range(fast_run, tmp_path, capsys):
     assert export_robocode.main([str(fast_run), "--replication", "2", "--out", str(tmp_path / "x.jar")]) == 2
     assert "--replication 2 is out of range: the case has 2 (0..1)" in one_line_error(capsys)
@@ -165,6 +167,7 @@ def test_export_refuses_tables_beyond_the_data_quota(tmp_path):
         export_case(fresh_case(cfg, cfg.cases()[0]), tmp_path / "x.jar")
 
 
+@pytest.mark.slow
 def test_export_without_a_jdk_says_what_to_install(fast_run, tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("PATH", str(tmp_path))  # no java, no javac
     assert export_robocode.main([str(fast_run), "--out", str(tmp_path / "x.jar")]) == 2

@@ -46,6 +46,7 @@ def _worst(a, b) -> torch.Tensor:
     return worst
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("team_a", "team_b"), PAIRINGS)
 def test_numba_and_torch_matches_agree_until_a_documented_cause_of_drift(team_a, team_b):
     """6 battles, 60 turns from one seed: the same start bit for bit; then, per battle, every turn
