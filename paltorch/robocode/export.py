@@ -118,8 +118,14 @@ def read_case(run_dir: Path | str, replication: int = 0, case: str | None = None
     case_dir = dirs[index]
     if not (case_dir / QTABLES_FILE).is_file():
         raise ExportError(f"{case_dir}: no {QTABLES_FILE} (is the run finished?)")
-    record = json.loads((case_dir / CASE_FILE).read_text())
-    saved = torch.load(case_dir / QTABLES_FILE, weights_only=True)
+    try:
+        record = json.loads((case_dir / CASE_FILE).read_text())
+        saved = torch.load(case_dir / QTABLES_FILE, weights_only=True)
+    except Exception as exc:  # a damaged or foreign file: JSON, zip, pickle and runtime errors
+        first = str(exc).splitlines()[0] if str(exc) else ""
+        raise ExportError(
+            f"{case_dir}: {CASE_FILE} or {QTABLES_FILE} is damaged ({type(exc).__name__}: {first})"
+        ) from None
     replications = int(saved[ROLES[0]].shape[0])
     if not 0 <= replication < replications:
         raise ExportError(

@@ -184,3 +184,14 @@ def test_learning_script_refuses_bad_input_in_one_line(capsys):
     assert "commander" in one_line_error(capsys)
     assert robocode_learn.main(["--replications", "1", "--rounds", "1", "experiment=paper"]) == 2
     assert "robocode_learn.py plays one" in one_line_error(capsys)
+
+
+@pytest.mark.slow
+def test_export_refuses_damaged_tables_in_one_line(fast_run, tmp_path, capsys):
+    import shutil
+
+    copy = tmp_path / "run"
+    shutil.copytree(fast_run, copy)
+    (copy / "qtables.pt").write_bytes(b"not a torch file")
+    assert export_robocode.main([str(copy), "--out", str(tmp_path / "x.jar")]) == 2
+    assert "qtables.pt is damaged" in one_line_error(capsys)
