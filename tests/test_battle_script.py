@@ -7,11 +7,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from tests.cli_runs import run_many
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
+@pytest.mark.slow
 def test_battle_writes_rounds_json(tmp_path):
     out = tmp_path / "results.json"
     run = subprocess.run(
@@ -27,6 +30,7 @@ def test_battle_writes_rounds_json(tmp_path):
         assert row["winner"] in ("a", "b", "draw") and row["decided_turn"] > 0
 
 
+@pytest.mark.slow
 def test_battle_rejects_bad_input():
     cases = ((["team_a=robot"], "team_a must be one of"), (["rounds=x"], "rounds must be an integer"),
              (["colour=red"], "unknown argument 'colour=red'"), (["rounds=0"], "rounds must be an integer >= 1"))  # fmt: skip

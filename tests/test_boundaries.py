@@ -5,6 +5,8 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import pytest
+
 
 def test_arena_imports_no_torchrl_or_hydra():
     code = (
@@ -16,6 +18,7 @@ def test_arena_imports_no_torchrl_or_hydra():
     assert out.returncode == 0, out.stdout + out.stderr
 
 
+@pytest.mark.slow
 def test_library_imports_no_hydra():
     """Only paltorch.config_store imports hydra (lazily); the run, its config and the CLI checks do not."""
     code = (
@@ -28,6 +31,7 @@ def test_library_imports_no_hydra():
     assert out.returncode == 0, out.stdout + out.stderr
 
 
+@pytest.mark.slow
 def test_no_import_circle_between_training_and_replay():
     """``paltorch.replay`` builds its env with ``paltorch.learning.build``: it never imports the training run."""
     code = (

@@ -53,6 +53,7 @@ def test_replay_writes_a_gif(debug_run, tmp_path):
     assert gif.format == "GIF" and gif.size == (200, 150) and gif.n_frames >= 5
 
 
+@pytest.mark.slow
 def test_replay_default_output_is_in_the_case_folder(debug_run, capsys):
     assert main([str(debug_run), "--max-turns", "6", "--size", "100"]) == 0
     assert Image.open(debug_run / "replay.gif").n_frames == 7  # the start and 6 turns
@@ -94,6 +95,7 @@ def test_bad_input_is_one_line_and_exit_2(args, message, debug_run, experiment_r
     assert err.startswith(message.format(**fill)) and err.count("\n") == 1, err
 
 
+@pytest.mark.slow
 def test_experiment_case_and_subprocess_exit_status(experiment_run, tmp_path):
     assert main([str(experiment_run), "--case", "static-C_FN-D_none-G_none", "--max-turns", "2", "--size", "80"]) == 0
     assert (experiment_run / "static-C_FN-D_none-G_none" / "replay.gif").is_file()

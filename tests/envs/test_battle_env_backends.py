@@ -24,6 +24,7 @@ def _rollout(backend: str, turns: int) -> torch.Tensor:
     return torch.stack(trace)
 
 
+@pytest.mark.slow
 def test_pymunk_backend_rollout_equals_torch():
     """80 turns of two battles (static and learning opponent, a truncated round included) agree bit for bit."""
     assert torch.equal(_rollout("torch", 80), _rollout("pymunk", 80))

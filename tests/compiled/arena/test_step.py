@@ -230,6 +230,7 @@ def test_random_battles_agree_turn_by_turn():
           f"stale-box scans the torch broad phase missed: {tally.stale_scans}")  # fmt: skip
 
 
+@pytest.mark.slow
 def test_seeded_scenes_agree_turn_by_turn():
     """The scenes of tests/arena/test_differential.py: contacts, grazes, walls, crowds, crossings."""
     tally, failures = Tally(), []
