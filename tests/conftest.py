@@ -46,7 +46,7 @@ def _start_warmup() -> None:
     fresh lock file until both have exited."""
     fd, path = tempfile.mkstemp(prefix="paltorch-warmup.", suffix=".lock")
     fcntl.flock(fd, fcntl.LOCK_EX)
-    for part in ("fused", "engine"):  # paltorch.compiled.warmup.PARTS (not imported here: no numba yet)
+    for part in ("fused", "engine,match"):  # PARTS and the match kernel (not imported here: no numba yet)
         subprocess.Popen(
             [sys.executable, "-m", "paltorch.compiled.warmup", "--part", part], cwd=Path(__file__).resolve().parents[1],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, pass_fds=(fd,),

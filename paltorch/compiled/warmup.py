@@ -6,8 +6,11 @@
 The first use of the compiled engine on a machine compiles its kernels, which takes minutes on
 a 2-core CPU; ``cache=True`` then keeps the machine code next to the sources (``__pycache__``, or
 ``NUMBA_CACHE_DIR``), and later processes load it in seconds. This runs the env (both opponents,
-a reset, turns and a partial reset), the fused training loop, the arena kernels, the
-torch-state wrappers and the match kernel (``paltorch.compiled.match``) on tiny inputs, so that a test session, a sweep or a benchmark starts from a warm cache. It prints the seconds taken.
+a reset, turns and a partial reset), the fused training loop, the arena kernels and the
+torch-state wrappers on tiny inputs, so that a test session, a sweep or a benchmark starts from a warm cache;
+``--part match`` also the MyFirstTeam match kernel (``paltorch.compiled.match``: ``Match`` on numba and
+``scripts/bench_robocode.py``, not training; it lowers the whole turn once more, about 140 s of CPU
+here). It prints the seconds taken.
 """
 
 from __future__ import annotations
@@ -20,16 +23,16 @@ import numpy as np
 import torch
 
 PARTS = ("fused", "engine")  # run in two processes at once, they compile on two cores (the test session does)
-EXTRA_PARTS = ("env",)  # env: BattleEnv's reset and step only (a subset of engine; a training run's clip needs it)
+EXTRA_PARTS = ("env", "match")  # env: BattleEnv's reset and step only (a subset of engine; a training run's
+# clip needs it); match: the MyFirstTeam match kernel (Match on numba, bench_robocode.py; the test session warms it)
 
 
 def warm(parts: tuple[str, ...] = PARTS) -> float:
     """Runs every compiled kernel of ``parts`` once; returns the seconds it took.
 
     ``fused``: a reset env and the fused training loop; ``engine``: the arena kernels, then the env's
-    step and partial reset (its reset kernel is usually in the cache by then, from ``fused``) and
-    the match kernel of ``Match.advance`` / ``play``;
-    ``env``: the env's step and partial reset alone."""
+    step and partial reset (its reset kernel is usually in the cache by then, from ``fused``);
+    ``env``: the env's step and partial reset alone; ``match``: the match kernel of ``Match.advance`` / ``play``."""
     t0 = time.perf_counter()
     for part in parts:
         if part not in PARTS + EXTRA_PARTS:
@@ -40,6 +43,8 @@ def warm(parts: tuple[str, ...] = PARTS) -> float:
         _warm_engine()
     elif "env" in parts:
         _warm_env()
+    if "match" in parts:
+        _warm_match()
     return time.perf_counter() - t0
 
 
@@ -80,7 +85,6 @@ def _warm_engine() -> None:
     state, _ = step_state(state, Commands.idle(b, n))
     start_round_state(state, torch.tensor([True, False]))
     _warm_env()
-    _warm_match()
 
 
 def _warm_env() -> None:

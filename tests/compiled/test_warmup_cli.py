@@ -15,4 +15,4 @@ def test_bad_part_is_one_line_and_exit_2():
         cwd=ROOT, capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert run.returncode == 2 and run.stdout == ""
-    assert run.stderr == "error: part must be one of ['fused', 'engine', 'env'], got 'nope'\n"
+    assert run.stderr == "error: part must be one of ['fused', 'engine', 'env', 'match'], got 'nope'\n"
