@@ -46,27 +46,42 @@ def _publish(build: Path, target: Path) -> Path:
     return target
 
 
+def compile_java(
+    tools: RobocodeTools, sources: list[Path], prefix: str, release: str | None = None, cache: Path | None = None
+) -> Path:
+    """The folder of ``sources``' class files, compiled with ``javac`` against ``tools.jar`` once per
+    content of the sources (and the jar, javac and ``release``): ``<cache>/<prefix>-<digest>``.
+
+    Raises:
+        RuntimeError: javac failed (its last output lines in the message).
+    """
+    digest = hashlib.sha256(str(tools.jar).encode() + str(tools.javac).encode() + (release or "").encode())
+    for source in sources:
+        digest.update(source.name.encode() + source.read_bytes())
+    root = cache or cache_dir()
+    target = root / f"{prefix}-{digest.hexdigest()[:16]}"
+    if (target / ".complete").is_file():
+        return target
+    root.mkdir(parents=True, exist_ok=True)
+    build = Path(tempfile.mkdtemp(prefix="build.", dir=root))
+    options = ["--release", release] if release else []
+    proc = subprocess.run([str(tools.javac), "-nowarn", *options, "-encoding", "UTF-8", "-cp", str(tools.jar),
+                           "-d", str(build), *map(str, sources)], capture_output=True, text=True)  # fmt: skip
+    if proc.returncode != 0:
+        shutil.rmtree(build, ignore_errors=True)
+        tail = " | ".join((proc.stderr or proc.stdout).strip().splitlines()[-5:])
+        raise RuntimeError(f"javac {sources[0].name} failed (exit {proc.returncode}): {tail}")
+    (build / ".complete").write_text("")
+    return _publish(build, target)
+
+
 def compiled_runner(tools: RobocodeTools, source: Path = RUNNER_SOURCE, cache: Path | None = None) -> Path:
     """The folder holding ``PalBattle.class``, compiled against ``tools.jar`` when the source is new.
 
     Raises:
         RuntimeError: javac failed (its last output lines in the message).
     """
-    text = source.read_bytes()
-    key = hashlib.sha256(text + str(tools.jar).encode() + str(tools.javac).encode()).hexdigest()[:16]
-    root = cache or cache_dir()
-    target = root / f"runner-{key}"
-    if (target / f"{RUNNER_MAIN}.class").is_file():
-        return target
-    root.mkdir(parents=True, exist_ok=True)
-    build = Path(tempfile.mkdtemp(prefix="build.", dir=root))
-    proc = subprocess.run([str(tools.javac), "-nowarn", "-encoding", "UTF-8", "-cp", str(tools.jar), "-d", str(build),
-                           str(source)], capture_output=True, text=True)  # fmt: skip
-    if proc.returncode != 0:
-        shutil.rmtree(build, ignore_errors=True)
-        tail = " | ".join(proc.stderr.strip().splitlines()[-5:])
-        raise RuntimeError(f"javac {source.name} failed (exit {proc.returncode}): {tail}")
-    return _publish(build, target)
+    return compile_java(tools, [source], "runner", cache=cache)
 
 
 def patched_battle(tools: RobocodeTools, start_wait_ms: int, cache: Path | None = None) -> Path:
