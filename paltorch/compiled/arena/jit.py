@@ -8,6 +8,9 @@ reference counting off: the kernels never allocate (every buffer is preallocated
 every call that passes the state namedtuples increfs and decrefs each of their arrays. perf put
 73% of the arena turn in ``NRT_incref`` / ``NRT_decref``; without them the arena kernel ran 5.3x
 faster (B = 600, one thread, 7,700 -> 40,800 battle-turns/s, the same machine under the same load).
+``pipeline_class=PalCompiler`` (``paltorch.compiled.arena.compiler``): numba's pipeline with an inliner
+that does not deep-copy and a lowering that reads the state namedtuples field by field, which cut
+the fused loop's compile 2.5x (``docs/performance.md`` section 13).
 """
 
 from __future__ import annotations
@@ -16,18 +19,20 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numba
 
-jit = numba.njit(cache=True, fastmath=False, error_model="numpy", _nrt=False)  # per-battle scalar functions
-jit_parallel = numba.njit(cache=True, fastmath=False, error_model="numpy", parallel=True, _nrt=False)  # prange over battles
+from paltorch.compiled.arena.compiler import PalCompiler
+
+jit = numba.njit(cache=True, fastmath=False, error_model="numpy", pipeline_class=PalCompiler, _nrt=False)  # per-battle scalar functions
+jit_parallel = numba.njit(cache=True, fastmath=False, error_model="numpy", pipeline_class=PalCompiler, parallel=True, _nrt=False)  # prange over battles
 # Per-battle functions that take the state namedtuples (ArenaArrays has ~50 arrays): inlined into
 # their caller at numba-IR level. Compiled on its own, each such function costs 1-3 s of compile
 # time whatever its size (its signature is hundreds of flattened arguments); inlined, a kernel pays
 # that once.
-jit_inline = numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always", _nrt=False)
+jit_inline = numba.njit(cache=True, fastmath=False, error_model="numpy", pipeline_class=PalCompiler, inline="always", _nrt=False)
 
 # Kernels over a range of battles release the GIL, so that ``over_battles`` runs them on threads.
 # (A numba ``prange`` kernel that takes these namedtuples takes minutes to compile: measured 165 s
 # for a trivial body on this machine, against about 10 s for this serial form.)
-jit_nogil = numba.njit(cache=True, fastmath=False, error_model="numpy", nogil=True, _nrt=False)
+jit_nogil = numba.njit(cache=True, fastmath=False, error_model="numpy", pipeline_class=PalCompiler, nogil=True, _nrt=False)
 
 _POOL: list[ThreadPoolExecutor] = []
 
