@@ -81,7 +81,7 @@ class RunResult:
 
 
 COMPILE_NOTICE = (
-    "compiling the compiled engine's kernels: the first run on a machine takes about 2 minutes for it "
+    "compiling the compiled engine's kernels: the first run on a machine takes about a minute for it "
     "(2 cores); later runs load them from numba's cache in seconds"
 )
 
