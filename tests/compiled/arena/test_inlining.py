@@ -103,6 +103,7 @@ def _compile(mode: str, cache: Path) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+@pytest.mark.slow
 def test_pal_compiler_inlines_as_numba_does_and_computes_the_same(tmp_path):
     ref, inliner, pal = (_compile(mode, tmp_path / mode) for mode in ("numba", "inliner", "pal"))
     assert (inliner["swaps"], pal["swaps"]) == (1, 2)
