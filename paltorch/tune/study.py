@@ -54,6 +54,9 @@ TRIALS_DIR = "trials"
 SAMPLERS = ("tpe", "random", "grid", "nsgaii", "gp")
 WORKER = f"{socket.gethostname()}:{os.getpid()}"  # this process, as the trials it runs record it
 POLL_SECONDS = 2.0  # how often a finished process looks whether the others' trials are done
+# A trial gets its "worker" right after study.ask(): a RUNNING trial without one, younger than this, is
+# another process's that it has just asked (not a stale one: waited for, not resumed).
+CLAIM_SECONDS = 120.0
 
 
 @dataclass
@@ -274,6 +277,15 @@ def _key(globals_: dict, cases: list[CaseSettings]) -> str:
     return json.dumps({"globals": sorted(globals_.items()), "cases": [c.name for c in cases]})
 
 
+def _just_asked(trial) -> bool:
+    """Whether ``trial`` was asked by a process that has not recorded itself on it yet (``CLAIM_SECONDS``)."""
+    import datetime
+
+    started = trial.datetime_start
+    fresh = started is not None and (datetime.datetime.now() - started).total_seconds() < CLAIM_SECONDS
+    return "worker" not in trial.user_attrs and fresh
+
+
 def _alive(worker: str | None) -> bool:
     """Whether the process ``host:pid`` may still run its trials (another host: assumed so)."""
     if not worker:
@@ -336,10 +348,11 @@ class Runner:
         return [(n, v) for n, v in asked if n in keep]
 
     def stale(self) -> list:
-        """RUNNING trials whose process is gone (this machine's, or with no worker recorded)."""
+        """RUNNING trials whose process is gone (this machine's, or with no worker recorded and not just asked)."""
         from optuna.trial import TrialState
 
-        return [t for t in self._frozen() if t.state == TrialState.RUNNING and not _alive(t.user_attrs.get("worker"))]
+        return [t for t in self._frozen() if t.state == TrialState.RUNNING and not _alive(t.user_attrs.get("worker"))
+                and not _just_asked(t)]  # fmt: skip
 
     def evaluate(self, asked: list[tuple[int, dict]]) -> None:
         """Plays and tells ``asked``: duplicates of finished trials from their numbers, the rest in
@@ -441,13 +454,13 @@ class Runner:
         return len(stale)
 
     def wait_for_others(self) -> None:
-        """Waits while other live processes of this machine still run trials of the study."""
+        """Waits while other live processes of this machine still run trials of the study (or have just asked one)."""
         from optuna.trial import TrialState
 
         while True:
-            others = [t for t in self._frozen() if t.state == TrialState.RUNNING
-                      and t.user_attrs.get("worker") != WORKER and _alive(t.user_attrs.get("worker"))
-                      and t.user_attrs.get("worker", "").rpartition(":")[0] == socket.gethostname()]  # fmt: skip
+            others = [t for t in self._frozen() if t.state == TrialState.RUNNING and t.number not in self.trials
+                      and (_just_asked(t) or (t.user_attrs.get("worker") != WORKER and _alive(t.user_attrs.get("worker"))
+                           and t.user_attrs.get("worker", "").rpartition(":")[0] == socket.gethostname()))]  # fmt: skip
             if not others:
                 return
             time.sleep(POLL_SECONDS)

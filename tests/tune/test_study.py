@@ -187,3 +187,20 @@ def test_two_processes_finish_one_study_between_them(tmp_path):
     assert {f.name for f in (folder / "trials").iterdir()} == {f.split("/")[1] for f in folders}
     assert len({t.user_attrs["worker"] for t in complete}) == 2  # both processes played
     assert len(rows(folder / "trials.csv")) == 6
+
+
+def test_a_trial_another_process_has_just_asked_is_neither_stale_nor_ignored(monkeypatch):
+    """Between ``study.ask()`` and recording its ``worker``, a trial is RUNNING with no owner: a second
+    process must wait for it (not finish early) and must not resume it as stale."""
+    from paltorch.tune import study as study_module
+
+    study = optuna.create_study()
+    study.ask()
+    (unclaimed,) = study.trials
+    assert study_module._just_asked(unclaimed)
+    monkeypatch.setattr(study_module, "CLAIM_SECONDS", 0.0)  # long after the ask: stale
+    assert not study_module._just_asked(unclaimed)
+    monkeypatch.undo()
+    claimed = study.ask()
+    claimed.set_user_attr("worker", "elsewhere:1")
+    assert not study_module._just_asked(study.trials[1])
