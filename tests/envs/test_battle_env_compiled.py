@@ -56,6 +56,7 @@ def _arena_agrees(env: BattleEnv, c: CompiledBattles, b: int) -> bool:
     )
 
 
+@pytest.mark.slow  # 250 turns of the torch env against the compiled one (10 s)
 def test_one_turn_from_the_same_state_gives_the_same_outputs():
     env = BattleEnv(num_battles=6, opponent=["static", "learning"] * 3, seed=5, backend="torch")
     g = torch.Generator().manual_seed(1)
