@@ -11,7 +11,7 @@ functions only:
 
 Each swap applies only where numba's sources are those it was written from (``numba==0.68.1``);
 elsewhere numba's own pass runs, and the engine compiles as before, only more slowly. On the
-fused loop's kernel the two cut the compile from 130 s to 53 s (``docs/performance.md`` section 13).
+fused loop's kernel the two cut numba's compile from 131.7 s to 41.1 s (``docs/performance.md`` section 13).
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ every call that passes the state namedtuples increfs and decrefs each of their a
 faster (B = 600, one thread, 7,700 -> 40,800 battle-turns/s, the same machine under the same load).
 ``pipeline_class=PalCompiler`` (``paltorch.compiled.arena.compiler``): numba's pipeline with an inliner
 that does not deep-copy and a lowering that reads the state namedtuples field by field, which cut
-the fused loop's compile 2.5x (``docs/performance.md`` section 13).
+the fused loop's compile about 3x (``docs/performance.md`` section 13).
 """
 
 from __future__ import annotations
