@@ -458,7 +458,7 @@ class Runner:
         from optuna.trial import TrialState
 
         while True:
-            others = [t for t in self._frozen() if t.state == TrialState.RUNNING and t.number not in self.trials
+            others = [t for t in self._frozen() if t.state == TrialState.RUNNING
                       and (_just_asked(t) or (t.user_attrs.get("worker") != WORKER and _alive(t.user_attrs.get("worker"))
                            and t.user_attrs.get("worker", "").rpartition(":")[0] == socket.gethostname()))]  # fmt: skip
             if not others:
