@@ -26,6 +26,7 @@ from paltorch.compiled.arena import step as arena_step
 from paltorch.compiled.arena.jit import jit_inline, jit_nogil, over_battles
 from paltorch.compiled.robots import programs as pal_programs
 from paltorch.compiled.robots import sample_team
+from paltorch.robots.perception import Perception
 
 NUM_ROLES = 3
 
@@ -216,13 +217,15 @@ class CompiledBattles:
         self._views()
 
     def _views(self) -> None:
-        """Torch views (no copies) of the arena and the last turn's events."""
+        """Torch views (no copies) of the arena, the last turn's events and the PAL robots' perception."""
         self.state = layout.tensors_of(self.st, ArenaState)
         self.events = layout.tensors_of(self.ev, TurnEvents)
+        self.perception = layout.tensors_of(self.per, Perception)
 
     def __getstate__(self) -> dict:
         d = dict(self.__dict__)
-        d.pop("state"), d.pop("events")  # views: rebuilt on load so that they alias the buffers again
+        for view in ("state", "events", "perception"):  # rebuilt on load so that they alias the buffers again
+            d.pop(view)
         return d
 
     def __setstate__(self, d: dict) -> None:

@@ -6,6 +6,8 @@ second PAL team), chosen per battle so that one batch can mix both. Each role is
 ``[B, T, R]`` (T = 2 teams, R robots per team) with:
 
 - ``observation``: Table 2 state (Categorical 72), the same for a robot's three agents;
+- ``features`` ``[B, T, R, F]`` float32 (only with ``observation="features"``): what the robot knows
+  through Robocode's API at this turn, ``paltorch.robots.features`` (F = 131 for R = 5);
 - ``mask``: the agent chooses a new action at this step (its previous action completed);
 - ``action``: Categorical 4 / 5 / 4. **Actions of agents whose mask is False are ignored**: a
   running action goes on until it completes;
@@ -36,13 +38,15 @@ from torchrl.envs import EnvBase
 
 from paltorch.arena import ArenaConfig, ArenaState, make_geometry, start_round, step
 from paltorch.arena.config import default_backend
+from paltorch.robots.features import num_features, robot_features
 from paltorch.robots.lineup import Lineup, check_kinds
-from paltorch.robots.perception import NUM_STATES
+from paltorch.robots.perception import NUM_STATES, Perception
 from paltorch.robots.programs import NUM_ACTIONS, ROLES, PalPrograms
 from paltorch.robots.sample_team import SampleTeamPrograms
 from paltorch.robots.tactics import Tactics
 
 OPPONENTS = ("static", "learning")
+OBSERVATIONS = ("table2", "features")  # env.observation: the Table 2 index only, or the feature vector too
 NUM_TEAMS = 2
 ROUND_FIGURES = ("energy_start", "energy_final", "turns_fought", "shots", "hits", "teammate_hits")  # "robots" group
 
@@ -73,6 +77,8 @@ class BattleEnv(EnvBase):
             checking). None (default): numba on the CPU, torch elsewhere. Specs, keys and semantics
             are the same on every backend; numba processes robots and bullets one at a time as
             Robocode does, torch resolves simultaneous contacts together (``paltorch/arena/step.py``).
+        observation: ``"table2"`` (each group's ``observation``, the Table 2 index) or
+            ``"features"`` (also ``features``, the robot's feature vector; ``env.observation``).
     """
 
     def __init__(
@@ -93,7 +99,11 @@ class BattleEnv(EnvBase):
         battle_ids: torch.Tensor | Sequence[int] | None = None,
         robocode_names: bool = True,
         backend: str | None = None,
+        observation: str = "table2",
     ) -> None:
+        if observation not in OBSERVATIONS:
+            raise ValueError(f"env.observation must be one of {list(OBSERVATIONS)}, got {observation!r}")
+        self.observation = observation
         if isinstance(robots_per_team, bool) or int(robots_per_team) != robots_per_team or robots_per_team < 1:
             raise ValueError(f"robots_per_team must be an integer >= 1, got {robots_per_team!r}")
         if max_round_turns is not None and (int(max_round_turns) != max_round_turns or max_round_turns < 1):
@@ -160,6 +170,8 @@ class BattleEnv(EnvBase):
                 running_action=Categorical(NUM_ACTIONS[role], shape=shape, dtype=torch.int64, device=dev),
                 shape=shape, device=dev,
             )  # fmt: skip
+            if self.observation == "features":
+                obs[role]["features"] = Unbounded(shape=(*shape, num_features(r)), dtype=torch.float32, device=dev)
             act[role] = Composite(
                 action=Categorical(NUM_ACTIONS[role], shape=shape, dtype=torch.int64, device=dev),
                 shape=shape,
@@ -189,6 +201,11 @@ class BattleEnv(EnvBase):
         )  # fmt: skip
 
     # ---------------------------------------------------------------- helpers
+    def _features(self, perception: Perception) -> torch.Tensor:
+        """``[B, T, R, F]`` float32 feature vectors of the robots after the last turn (a new tensor)."""
+        cfg = self.arena_config
+        return self._grouped(robot_features(perception, self.state, float(cfg.width), float(cfg.height)))
+
     def _grouped(self, t: torch.Tensor) -> torch.Tensor:
         """``[B, N, ...] -> [B, T, R, ...]``."""
         return t.reshape(self.num_battles, NUM_TEAMS, self.robots_per_team, *t.shape[2:])
@@ -217,6 +234,7 @@ class BattleEnv(EnvBase):
         state_index = self.pal.observation(s) if report is None else report.state_index
         out = {}
         false = torch.zeros(shape, dtype=torch.bool, device=dev)
+        features = self._features(self.pal.perception) if self.observation == "features" else None
         for role in ROLES:
             if report is None:  # a (partial) reset: only the restarted battles' agents all choose anew
                 fresh = s.alive & ~s.round_over[:, None] & pal_agent
@@ -232,6 +250,8 @@ class BattleEnv(EnvBase):
             }
             if report is not None:
                 group["reward"] = self._grouped(torch.where(pal_agent, report.reward[role], 0.0))[..., None]
+            if features is not None:
+                group["features"] = features if role == ROLES[0] else features.clone()
             out[role] = TensorDict(group, batch_size=shape, device=dev)
         robots = {k: self._grouped(v) for k, v in self._round_stats.items()}
         robots["energy"], robots["alive"] = self._grouped(s.energy), self._grouped(s.alive)
@@ -323,6 +343,9 @@ class BattleEnv(EnvBase):
         group = lambda a: copy(a).view(shape)  # noqa: E731  [B, N] -> [B, T, R]
         rep, env, st = c.rep, c.env, c.st
         state_index = group(rep.state_index)
+        features = None
+        if self.observation == "features":
+            features = self._features(c.perception)
         out = {}
         for i, role in enumerate(ROLES):
             g = {
@@ -334,6 +357,8 @@ class BattleEnv(EnvBase):
             }
             if step:
                 g["reward"] = group(rep.reward[i])[..., None]
+            if features is not None:
+                g["features"] = features if i == 0 else features.clone()
             out[role] = TensorDict(g, batch_size=shape, device=self.device)
         robots = {k: group(getattr(env, k)) for k in ROUND_FIGURES}
         robots["energy"], robots["alive"] = group(st.energy), group(st.alive)
