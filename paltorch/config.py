@@ -105,14 +105,48 @@ class TalliesSettings:
         return {role: getattr(self, role) for role in ROLES}
 
 
+LEARNERS = ("tabular", "dqn")  # learner.name: Eq. 1 tables (the paper's), or deep Q-networks (paltorch.pal.dqn)
+NEURAL_LEARNERS = ("dqn",)
+NEURAL_KEYS = ("epsilon_start", "epsilon_turns", "lr", "hidden", "share", "batch_size", "buffer_size", "update_every",
+               "updates", "warmup", "tau", "discount", "double_dqn")  # fmt: skip  the neural learners' own keys
+OBSERVATIONS = ("table2", "features")  # env.observation (paltorch.envs.battle_env.OBSERVATIONS)
+
+
 @dataclass
 class LearnerSettings:
-    """Eq. 1 tabular Q-learning (``conf/learner``)."""
+    """The PAL agents' learner (``conf/learner``): ``tabular`` (Eq. 1, the paper's; ``learner=default``)
+    or ``dqn`` (``paltorch.pal.dqn``). The neural learners' keys are None for the tabular one."""
 
-    alpha: float = 0.1  # [A] learning rate, in [0, 1]
+    name: str = "tabular"  # tabular or dqn
+    alpha: float | None = 0.1  # [A] tabular: learning rate, in [0, 1] (None for the neural learners: lr)
     gamma: float = 0.9  # [A] discount, in [0, 1]
-    epsilon: float = 0.1  # [A] exploration rate, in [0, 1]
+    epsilon: float = 0.1  # [A] exploration rate, in [0, 1] (neural: the schedule's final value)
     reward_adjustment: str = "scale"  # Eq. 3 on negative base rewards: scale (as printed), gains, bonus
+    epsilon_start: float | None = None  # neural: exploration rate at a battle's first turn, in [0, 1]
+    epsilon_turns: int | None = None  # neural: turns over which epsilon falls linearly to ``epsilon``
+    lr: float | None = None  # neural: Adam's learning rate, > 0
+    hidden: list[int] | None = None  # neural: hidden layer widths of the Q-networks
+    share: str | None = None  # neural: one network per team of a battle (team) or per robot (robot)
+    batch_size: int | None = None  # neural: transitions per network and gradient step, >= 1
+    buffer_size: int | None = None  # neural: transitions each network's replay ring holds, >= 1
+    update_every: int | None = None  # neural: turns between updates, >= 1
+    updates: int | None = None  # neural: gradient steps per update, >= 1
+    warmup: int | None = None  # neural: turns played before the first update, >= 1
+    tau: float | None = None  # neural: the target network's soft-update rate, in (0, 1]
+    discount: str | None = None  # neural: gamma per completed action (action, Eq. 1's) or per turn (turn)
+    double_dqn: bool | None = None  # dqn: double-DQN targets
+
+    def own_keys(self) -> dict[str, Any]:
+        """The keys this learner takes, with their values (hparams, case.json)."""
+        skip = set(NEURAL_KEYS) if self.name == "tabular" else {"alpha"}
+        return {k: v for k, v in dataclasses.asdict(self).items() if k not in skip}
+
+
+@dataclass
+class EnvSettings:
+    """What the agents observe (``env``)."""
+
+    observation: str = "table2"  # table2 (the Table 2 index) or features (paltorch.robots.features, neural learners)
 
 
 def _tactics_settings() -> type:
@@ -262,6 +296,7 @@ class TrainConfig:
         default_factory=lambda: {k: list(v) for k, v in paper_catalog().items()}
     )  # the named ones (conf/personality)
     learner: LearnerSettings = field(default_factory=LearnerSettings)
+    env: EnvSettings = field(default_factory=EnvSettings)
     training: TrainingSettings = field(default_factory=TrainingSettings)
     tactics: TacticsSettings = field(default_factory=TacticsSettings)  # type: ignore[valid-type]
     experiment: ExperimentSettings = field(default_factory=ExperimentSettings)
@@ -346,6 +381,42 @@ def _unit(key: str, value) -> None:
         raise ConfigError(f"{key} must be a number in [0, 1], got {value!r}")
 
 
+def _check_learner(lrn: LearnerSettings) -> None:
+    """The learner's keys: its own set and checked, the other learners' unset (one line naming the key)."""
+    _choice("learner.name", lrn.name, LEARNERS)
+    for key in ("gamma", "epsilon"):
+        _unit(f"learner.{key}", getattr(lrn, key))
+    if lrn.name == "tabular":
+        _unit("learner.alpha", lrn.alpha)
+        for key in NEURAL_KEYS:
+            if getattr(lrn, key) is not None:
+                raise ConfigError(
+                    f"learner.{key} is a key of the neural learners (learner={', '.join(NEURAL_LEARNERS)}); the tabular "
+                    "learner takes learner.alpha, gamma, epsilon and reward_adjustment"
+                )
+        return
+    if lrn.alpha is not None:
+        raise ConfigError(f"learner.alpha is the tabular learner's step size; learner={lrn.name} takes learner.lr")
+    for key in NEURAL_KEYS:
+        if getattr(lrn, key) is None:
+            raise ConfigError(f"learner.{key} must be set for learner={lrn.name} (conf/learner/{lrn.name}.yaml sets it)")
+    _unit("learner.epsilon_start", lrn.epsilon_start)
+    _unit("learner.tau", lrn.tau)
+    if lrn.tau == 0:
+        raise ConfigError("learner.tau must be a number in (0, 1], got 0 (the target network would never move)")
+    for key in ("epsilon_turns", "batch_size", "buffer_size", "update_every", "updates", "warmup"):
+        _integer(f"learner.{key}", getattr(lrn, key), 0 if key == "epsilon_turns" else 1)
+    if isinstance(lrn.lr, bool) or not isinstance(lrn.lr, (int, float)) or not lrn.lr > 0:
+        raise ConfigError(f"learner.lr must be a number > 0, got {lrn.lr!r}")
+    hidden = lrn.hidden
+    if not isinstance(hidden, (list, tuple)) or any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in hidden):
+        raise ConfigError(f"learner.hidden must list the hidden layers' widths, integers >= 1 (e.g. [64, 64]), got {hidden!r}")
+    _choice("learner.share", lrn.share, ("team", "robot"))
+    _choice("learner.discount", lrn.discount, ("action", "turn"))
+    if not isinstance(lrn.double_dqn, bool):
+        raise ConfigError(f"learner.double_dqn must be true or false, got {lrn.double_dqn!r}")
+
+
 def _model(key: str, spec, robots: int, catalog, vector: bool = False) -> None:
     """A personality spec (``vector``: a preference vector or None), or ``ConfigError`` naming ``key``."""
     if spec is None and vector:
@@ -420,8 +491,15 @@ def validate(cfg: TrainConfig) -> TrainConfig:
         check_engine(a.backend or default_backend(a.device), a.device, a.dtype)
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
+    _check_learner(cfg.learner)
+    _choice("env.observation", cfg.env.observation, OBSERVATIONS)
+    if cfg.env.observation == "features" and cfg.learner.name == "tabular":
+        raise ConfigError(
+            "env.observation=features is the neural learners' input; the tabular learner (learner=default) reads "
+            f"the Table 2 index: use learner={NEURAL_LEARNERS[0]} or env.observation=table2"
+        )
     try:
-        check_loop(cfg.training.loop, a.backend or default_backend(a.device))
+        check_loop(cfg.training.loop, a.backend or default_backend(a.device), cfg.learner.name)
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     catalog = cfg.catalog()
@@ -444,8 +522,6 @@ def validate(cfg: TrainConfig) -> TrainConfig:
                 f"opponent.{role}={spec_label(spec)}: the static opponent (MyFirstTeam) is scripted and has no "
                 "agents to give a personality; use opponent=learning"
             )
-    for key in ("alpha", "gamma", "epsilon"):
-        _unit(f"learner.{key}", getattr(cfg.learner, key))
     _choice("learner.reward_adjustment", cfg.learner.reward_adjustment, ADJUSTMENTS)
     tactics = cfg.tactics if isinstance(cfg.tactics, dict) else dataclasses.asdict(cfg.tactics)
     try:

@@ -28,7 +28,8 @@ def personality_files(conf_dir: str | Path) -> dict[str, list[float]]:
 
 def case_name(*, _root_) -> str:
     """The ``case_name`` resolver: the name of the case composed from the root config (its
-    ``opponent``, ``commander``, ``driver``, ``gunner`` and ``personalities``); ``invalid`` when the
+    ``opponent``, ``commander``, ``driver``, ``gunner`` and ``personalities``; a neural learner and
+    its observation follow, e.g. ``static-C_FN-D_none-G_none-dqn-features``); ``invalid`` when the
     config does not validate (``paltorch.config.validate`` then stops the run with the reason)."""
     from omegaconf import OmegaConf
 
@@ -47,7 +48,10 @@ def case_name(*, _root_) -> str:
         for team in (0, 1):
             for role, spec in case.specs(team).items():
                 resolve_spec(role, spec, robots, catalog)
-        return case.name
+        learner = str(_root_["learner"]["name"])
+        observation = str(_root_["env"]["observation"])
+        suffix = "" if learner == "tabular" else f"-{learner}" + ("" if observation == "table2" else f"-{observation}")
+        return case.name + suffix
     except Exception:  # noqa: BLE001  (validate() reports the problem in one line)
         return "invalid"
 

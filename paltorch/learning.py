@@ -17,6 +17,7 @@ from torchrl.envs import TransformedEnv
 from paltorch.envs import BattleEnv
 from paltorch.loops import check_loop
 from paltorch.metrics.energy_derivative import team_ed
+from paltorch.pal.dqn import DQNLearner, NeuralAgents, NeuralEpsilonGreedyPolicy
 from paltorch.pal.models import check_catalog, is_vector
 from paltorch.pal.personality import ROLES, check_adjustment
 from paltorch.pal.qtable import EpsilonGreedyPolicy, QTables, TabularQLearner
@@ -45,8 +46,10 @@ def build(
     opponent_personality: dict | None = None,
     tallies: dict | None = None,
     personalities: dict | None = None,
+    learner: str = "tabular",
+    neural: dict | None = None,
     **env_kwargs,
-) -> tuple[TransformedEnv, EpsilonGreedyPolicy, TabularQLearner]:
+) -> tuple[TransformedEnv, EpsilonGreedyPolicy | NeuralEpsilonGreedyPolicy, TabularQLearner | DQNLearner]:
     """The env (with the personality transform), the policy and the learner of one or more cases.
 
     ``personality``: role -> team 0's personality spec (``paltorch.pal.models``: a name, a vector
@@ -68,10 +71,29 @@ def build(
         tallies=tallies, catalog=None if personalities is None else check_catalog("personalities", personalities),
     )  # fmt: skip
     env = TransformedEnv(base, transform)
+    if learner != "tabular":
+        return (env, *_neural(learner, base, gamma, epsilon, seed, dict(neural or {})))
     tables = QTables(num_battles, 2, base.robots_per_team, dtype=base.float_dtype, device=base.device)
     policy = EpsilonGreedyPolicy(tables, epsilon, seed=seed, battle_ids=base.battle_ids)
     learner = TabularQLearner(tables, alpha=alpha, gamma=gamma)
     return env, policy, learner
+
+
+def _neural(learner: str, base: BattleEnv, gamma: float, epsilon: float, seed: int, keys: dict):
+    """The policy and learner of a neural ``learner`` over ``base``'s battles."""
+    if learner != "dqn":
+        raise ValueError(f"learner.name must be one of ['tabular', 'dqn'], got {learner!r}")
+    learning = torch.tensor([[True, o == "learning"] for o in base.opponents])  # [B, T] the teams that learn
+    agents = NeuralAgents(base.num_battles, 2, base.robots_per_team, base.observation, keys["share"],
+                          list(keys["hidden"]), seed, base.battle_ids, learning)  # fmt: skip
+    policy = NeuralEpsilonGreedyPolicy(agents, epsilon, keys["epsilon_start"], keys["epsilon_turns"], seed=seed,
+                                       battle_ids=base.battle_ids)  # fmt: skip
+    dqn = DQNLearner(
+        agents, gamma=gamma, lr=keys["lr"], batch_size=keys["batch_size"], buffer_size=keys["buffer_size"],
+        update_every=keys["update_every"], updates=keys["updates"], warmup=keys["warmup"], tau=keys["tau"],
+        discount=keys["discount"], double_dqn=keys["double_dqn"], seed=seed, battle_ids=base.battle_ids,
+    )  # fmt: skip
+    return policy, dqn
 
 
 def _per_battle(personality: dict | None, num_battles: int, key: str) -> dict[str, list]:
@@ -99,7 +121,7 @@ def learn(
     """
     if isinstance(rounds, bool) or int(rounds) != rounds or rounds < 1:
         raise ValueError(f"rounds must be an integer >= 1, got {rounds!r}")
-    if check_loop(loop, env.base_env.backend) == "fused":
+    if check_loop(loop, env.base_env.backend, "tabular" if isinstance(learner, TabularQLearner) else "dqn") == "fused":
         return _learn_fused(env, policy, learner, rounds)
     b = env.batch_size[0]
     dev = env.device

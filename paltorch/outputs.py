@@ -26,6 +26,7 @@ CHECKPOINT_FILE = "checkpoint.pt"
 CASE_FILE = "case.json"
 METRICS_FILE = "metrics.npz"
 QTABLES_FILE = "qtables.pt"
+NETWORKS_FILE = "networks.pt"  # a neural learner's: role/parameter -> [networks of the case, ...] (paltorch.pal.dqn)
 CHECKPOINT_FORMAT = 2  # 2: tensors and scalars by path (paltorch.state); 1 was a pickle of the run's objects
 
 
@@ -91,10 +92,16 @@ def load_checkpoint(run_dir: Path) -> dict:
     return state
 
 
-def write_case(case_dir: Path, info: dict, rows: dict[str, np.ndarray], qtables: dict[str, torch.Tensor]) -> None:
-    """The result files of one case; ``case.json`` last, so its presence means the case is complete."""
+def write_case(
+    case_dir: Path, info: dict, rows: dict[str, np.ndarray], qtables: dict[str, torch.Tensor] | None,
+    networks: dict[str, torch.Tensor] | None = None,
+) -> None:  # fmt: skip
+    """The result files of one case: the tabular learner's ``qtables`` or a neural learner's
+    ``networks`` (parameters by name); ``case.json`` last, so its presence means the case is complete."""
     case_dir = Path(case_dir)
     case_dir.mkdir(parents=True, exist_ok=True)
     atomic_write(case_dir / METRICS_FILE, lambda f: np.savez_compressed(f, **rows))
-    atomic_write(case_dir / QTABLES_FILE, lambda f: torch.save({k: v.clone() for k, v in qtables.items()}, f))
+    for name, tensors in ((QTABLES_FILE, qtables), (NETWORKS_FILE, networks)):
+        if tensors is not None:
+            atomic_write(case_dir / name, lambda f, t=tensors: torch.save({k: v.clone() for k, v in t.items()}, f))
     write_json(case_dir / CASE_FILE, info)

@@ -26,7 +26,7 @@ from torch import Tensor
 from paltorch.arena.config import default_backend
 from paltorch.cases import CaseBatch, case_info
 from paltorch.compiled.threads import get_threads, set_threads
-from paltorch.config import CaseSettings, ConfigError, TrainConfig, validate
+from paltorch.config import NEURAL_KEYS, CaseSettings, ConfigError, TrainConfig, validate
 from paltorch.learning import LearnResult, build, learn  # noqa: F401  (re-exported: training.build / learn)
 from paltorch.loops import check_loop, make_loop
 from paltorch.metrics.energy_derivative import epochs, mean_and_standard_error
@@ -44,6 +44,7 @@ from paltorch.outputs import (
 )
 from paltorch.pal.models import resolve_spec, robot_labels
 from paltorch.pal.personality import ROLES
+from paltorch.pal.qtable import TabularQLearner
 from paltorch.replay import CLIP_FPS, battle_clips
 from paltorch.robots.tactics import Tactics
 from paltorch.state import StateMismatch, load_state, state_of
@@ -228,10 +229,11 @@ def _run_dir(cfg: TrainConfig) -> tuple[Path, bool]:
 
 def _build_run(cfg: TrainConfig, batch: CaseBatch):
     """The env, policy, learner and round recorder of a run, before its first reset."""
-    a = cfg.arena
+    a, lrn = cfg.arena, cfg.learner
+    neural = {k: getattr(lrn, k) for k in NEURAL_KEYS}
     env, policy, learner = build(
-        batch.num_battles, batch.opponents(), batch.personalities(0),
-        alpha=cfg.learner.alpha, gamma=cfg.learner.gamma, epsilon=cfg.learner.epsilon, seed=cfg.seed,
+        batch.num_battles, batch.opponents(), batch.personalities(0), learner=lrn.name, neural=neural,
+        observation=cfg.env.observation, alpha=lrn.alpha, gamma=lrn.gamma, epsilon=lrn.epsilon, seed=cfg.seed,
         reward_adjustment=cfg.learner.reward_adjustment, opponent_personality=batch.personalities(1),
         tallies=cfg.tally_rows(), personalities=cfg.catalog(),
         tactics=Tactics(**dataclasses.asdict(cfg.tactics)), battle_ids=batch.battle_ids(),
@@ -297,7 +299,7 @@ def run(cfg: TrainConfig, warm_clip: bool = False) -> RunResult:
     set_threads(torch.get_num_threads())  # the compiled engine follows torch (a joblib worker's 1 included)
     e = cfg.experiment
     backend = cfg.arena.backend or default_backend(cfg.arena.device)
-    loop_name = check_loop(cfg.training.loop, backend)
+    loop_name = check_loop(cfg.training.loop, backend, cfg.learner.name)
     batch = CaseBatch(cfg.cases(), e.replications)
     compiled_loop = loop_name if backend == "numba" else None  # the compiled engine's kernels are used
     clip = warm_clip and bool(cfg.logger.tensorboard and cfg.logger.battle_clip)  # the clip steps a BattleEnv
@@ -411,17 +413,19 @@ def _finish(run_dir, batch, rec, learner, writers, cfg, turns, seconds, resumed)
     """Writes every case's result files and its last TensorBoard entries."""
     e = cfg.experiment
     clips = None
-    if writers and cfg.logger.battle_clip:  # one short greedy round per case, replication 0, as one batch
+    tabular = isinstance(learner, TabularQLearner)  # a neural learner has networks, not tables (no heatmaps, no clip yet)
+    if writers and cfg.logger.battle_clip and tabular:  # one short greedy round per case, replication 0, as one batch
         first = [batch.battles(i).start for i in range(len(batch.cases))]
         tables = {role: learner.tables.tables[role][first].detach() for role in ROLES}
         arena, tactics = dataclasses.asdict(cfg.arena), dataclasses.asdict(cfg.tactics)
         clips = battle_clips(batch.cases, tables, batch.battle_ids()[first], arena, tactics, cfg.seed)
+    learner_keys = cfg.learner.own_keys()
     for i, case in enumerate(batch.cases):
         sl = batch.battles(i)
-        qtables = {role: learner.tables.tables[role][sl].detach() for role in ROLES}
+        qtables = {role: learner.tables.tables[role][sl].detach() for role in ROLES} if tabular else None
         if writers:
             w = writers[i]
-            if cfg.logger.qtable_images:
+            if cfg.logger.qtable_images and tabular:
                 w.log_qtables(qtables, e.rounds)
             if clips is not None:
                 w.log_clip(clips[i], e.rounds, fps=CLIP_FPS)
@@ -429,9 +433,11 @@ def _finish(run_dir, batch, rec, learner, writers, cfg, turns, seconds, resumed)
             m1, _ = _last_epoch(rec.team_ed[sl, :, 1], e.epoch_rounds)
             k = e.rounds // e.epoch_rounds * e.epoch_rounds
             win = float((rec.winner[sl, k - e.epoch_rounds : k] == 1).double().mean())
+            learner_columns = {("learner" if key == "name" else key): str(v) if isinstance(v, list) else v
+                               for key, v in learner_keys.items() if key != "name" or not tabular}  # fmt: skip
             hparams = {**{r: case.label(r) for r in ROLES}, "opponent": case.opponent,
                        **{f"opponent.{r}": case.label(f"opponent_{r}") for r in ROLES}, "tallies": cfg.tallies.name,
-                       **_robot_hparams(case, cfg), **dataclasses.asdict(cfg.learner),
+                       **_robot_hparams(case, cfg), **learner_columns,
                        "replications": e.replications, "rounds": e.rounds, "seed": cfg.seed}  # fmt: skip
             w.log_hparams(
                 hparams,
@@ -441,10 +447,12 @@ def _finish(run_dir, batch, rec, learner, writers, cfg, turns, seconds, resumed)
         info = {
             **case_info(case, cfg.arena.robots_per_team, cfg.catalog(), cfg.tally_rows()),
             "tallies_name": cfg.tallies.name, "replications": e.replications, "rounds": e.rounds, "epoch_rounds": e.epoch_rounds,
-            "seed": cfg.seed, "learner": dataclasses.asdict(cfg.learner), "arena": dataclasses.asdict(cfg.arena),
-            "tactics": dataclasses.asdict(cfg.tactics), "battle_turns_of_run": turns, "seconds_of_run": seconds,
+            "seed": cfg.seed, "learner": learner_keys, "env": dataclasses.asdict(cfg.env),
+            "arena": dataclasses.asdict(cfg.arena), "tactics": dataclasses.asdict(cfg.tactics),
+            "battle_turns_of_run": turns, "seconds_of_run": seconds,
         }  # fmt: skip
-        write_case(_case_dir(run_dir, batch, case), info, rec.rows(sl), qtables)
+        networks = None if tabular else learner.case_networks(sl)
+        write_case(_case_dir(run_dir, batch, case), info, rec.rows(sl), qtables, networks)
     if e.teams:
         _write_crossplay(run_dir, batch, rec, cfg)
     return _summaries(run_dir, batch, rec, cfg, turns, seconds, resumed)

@@ -117,6 +117,13 @@ BAD_INPUT = [
     (["arena.dtype=float32"], "error: arena.backend=numba computes in float64 only"),
     (["training.loop=jit"], "error: training.loop must be one of ['fused', 'torchrl'] or null, got 'jit'"),
     (["arena.backend=torch", "training.loop=fused"], "error: training.loop=fused runs in the compiled engine only"),
+    (["learner=sarsa"], "error: learner=sarsa: allowed values are default, dqn, tabular"),
+    (["learner.lr=0.01"], "error: learner.lr is a key of the neural learners (learner=dqn); the tabular learner takes"),
+    (["learner=dqn", "env.observation=pixels"], "error: env.observation must be one of ['table2', 'features'], got 'pixels'"),
+    (["learner=dqn", "learner.batch_size=0"], "error: learner.batch_size must be an integer >= 1, got 0"),
+    (["learner=dqn", "learner.alpha=0.2"], "error: learner.alpha is the tabular learner's step size; learner=dqn takes learner.lr"),
+    (["learner=dqn", "training.loop=fused"], "error: training.loop=fused compiles the tabular learner into the engine"),
+    (["env.observation=features"], "error: env.observation=features is the neural learners' input"),
     (
         ["commander.robots=[FN,XX,TS,TS,TS]"],
         "error: commander.robots[1] must be a personality (none, TS, TN, FS, FN), "

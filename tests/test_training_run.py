@@ -283,3 +283,67 @@ def test_a_run_whose_kernels_are_not_cached_says_it_is_compiling(tmp_path, monke
     monkeypatch.setattr(warmup, "cold_kernels", lambda loop: {"loop"})
     run(config(tmp_path / "cold"))
     assert capsys.readouterr().err.count(training.COMPILE_NOTICE) == 1
+
+
+DQN = {"name": "dqn", "alpha": None, "epsilon": 0.05, "epsilon_start": 1.0, "epsilon_turns": 200, "lr": 1e-3,
+       "hidden": [16], "share": "team", "batch_size": 8, "buffer_size": 300, "update_every": 2, "updates": 1,
+       "warmup": 20, "tau": 0.05, "discount": "action", "double_dqn": False}  # fmt: skip
+
+
+def dqn_results(folder: Path) -> dict:
+    m = np.load(folder / "metrics.npz")
+    out = {k: m[k] for k in m.files}
+    out.update({f"net_{k}": v.numpy() for k, v in torch.load(folder / "networks.pt", weights_only=True).items()})
+    return out
+
+
+@pytest.fixture(scope="module")
+def dqn_reference(tmp_path_factory) -> Path:
+    """An uninterrupted dqn run (features) of the small learning-opponent case."""
+    out = tmp_path_factory.mktemp("dqn_reference")
+    run(config(out, opponent={"name": "learning"}, commander={"name": "FN"}, learner=DQN,
+               env={"observation": "features"}))  # fmt: skip
+    return out
+
+
+def test_a_dqn_run_writes_its_files_and_repeats_bit_for_bit(tmp_path, dqn_reference):
+    """metrics.npz, networks.pt (no Q-tables), TensorBoard curves and a checkpoint; the same seed, the same bits."""
+    for name in ("metrics.npz", "networks.pt", "case.json", "checkpoint.pt"):
+        assert (dqn_reference / name).is_file(), name
+    assert not (dqn_reference / "qtables.pt").exists()
+    assert len(ed_curve(dqn_reference)) == 6
+    state = load_checkpoint(dqn_reference)
+    assert int(state["tensors"]["learner/_buffers.gradient_steps"]) > 0  # it learned
+    assert any(k.startswith("learner/optimizer_state/") for k in state["tensors"])
+    assert any(k.startswith("learner/memory/") for k in state["tensors"])
+    run(config(tmp_path, opponent={"name": "learning"}, commander={"name": "FN"}, learner=DQN,
+               env={"observation": "features"}))  # fmt: skip
+    assert_same(dqn_results(tmp_path), dqn_results(dqn_reference))
+
+
+@pytest.mark.slow
+def test_a_killed_dqn_run_resumes_to_the_same_numbers(tmp_path, dqn_reference):
+    """SIGKILL during a dqn run; resume from its last checkpoint (networks, Adam, replay memory, streams) gives
+    the uninterrupted run's metrics and networks, bit for bit."""
+    root = str(Path(__file__).resolve().parents[1])
+    code = (
+        f"import sys, pathlib; sys.path.insert(0, {root!r}); from tests.test_training_run import config, DQN; "
+        "from paltorch.training import run; "
+        f"run(config(pathlib.Path({str(tmp_path)!r}), opponent={{'name': 'learning'}}, commander={{'name': 'FN'}}, "
+        "learner=DQN, env={'observation': 'features'}, logger={'checkpoint_minutes': 0.0005}))"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code])
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        status = read_status(tmp_path)
+        if status and status.get("rounds_done_min", 0) >= 2:
+            break
+        time.sleep(0.02)
+    proc.kill()
+    proc.wait()
+    assert read_status(tmp_path)["status"] == "running"
+    assert not (tmp_path / "metrics.npz").exists()
+    run(config(tmp_path, resume=True, opponent={"name": "learning"}, commander={"name": "FN"}, learner=DQN,
+               env={"observation": "features"}))  # fmt: skip
+    assert_same(dqn_results(tmp_path), dqn_results(dqn_reference))
+    assert ed_curve(tmp_path) == ed_curve(dqn_reference)

@@ -25,6 +25,8 @@ _GOLDEN = 0x9E3779B9  # separates the words of a key
 SPAWN = 1
 PROGRAM = 2
 EXPLORATION = 3
+NETWORK_INIT = 4  # the neural learners' initial weights (paltorch.pal.networks)
+REPLAY = 5  # the neural learners' replay minibatches (paltorch.pal.buffers)
 
 
 def _mul32(h: Tensor | int, c: int) -> Tensor | int:
@@ -102,7 +104,7 @@ def uniform(
     Args:
         seed: ``[B]`` int64 seed of each battle.
         battle_id: ``[B]`` int64 id of each battle (its index in the experiment, not the batch).
-        purpose: one of ``SPAWN``, ``PROGRAM``, ``EXPLORATION``.
+        purpose: one of ``SPAWN``, ``PROGRAM``, ``EXPLORATION``, ``NETWORK_INIT``, ``REPLAY``.
         counter: ``[B]`` or int, e.g. the round or turn.
         lane: ``[L...]`` int64 lane index within one (battle, purpose, counter), the same lanes for
             every battle; or ``[M, L...]`` with ``rows``, each row's own lanes.

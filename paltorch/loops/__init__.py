@@ -20,13 +20,19 @@ def default_loop(backend: str) -> str:
     return "fused" if backend == "numba" else "torchrl"
 
 
-def check_loop(loop: str | None, backend: str) -> str:
-    """The loop to run (``loop``, or the backend's default if None); ``ValueError`` naming
-    ``training.loop`` for an unknown loop or ``fused`` on a backend without one."""
+def check_loop(loop: str | None, backend: str, learner: str = "tabular") -> str:
+    """The loop to run (``loop``, or the default if None: ``fused`` for the tabular learner on numba,
+    else ``torchrl``); ``ValueError`` naming ``training.loop`` for an unknown loop, or ``fused``
+    on a backend without one or with a neural learner (its networks run in torch)."""
     if loop is None:
-        return default_loop(backend)
+        return default_loop(backend) if learner == "tabular" else "torchrl"
     if loop not in LOOPS:
         raise ValueError(f"training.loop must be one of {list(LOOPS)} or null, got {loop!r}")
+    if loop == "fused" and learner != "tabular":
+        raise ValueError(
+            f"training.loop=fused compiles the tabular learner into the engine; learner={learner} runs in "
+            "training.loop=torchrl (or null)"
+        )
     if loop == "fused" and backend != "numba":
         raise ValueError(
             f"training.loop=fused runs in the compiled engine only (arena.backend=numba), got arena.backend={backend}; "

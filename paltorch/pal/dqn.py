@@ -1,0 +1,370 @@
+"""Deep Q-learning of the PAL agents on TorchRL's own modules (``learner=dqn``).
+
+The semi-Markov env is the tabular learner's (``paltorch.pal.qtable``): an agent chooses where its
+``mask`` is True, its action runs until it completes, and it learns once per completed action from
+the transition (observation when it chose, action, Eq. 3 reward over the action's window,
+observation at completion, terminal). The Q-function of a role is a ``QValueActor`` over one
+``GroupedMLP`` per replication and team (or robot, ``share``), trained with TorchRL's ``DQNLoss``
+(a ``TD0Estimator`` target from a target network kept by ``SoftUpdate``), from a
+``TensorDictReplayBuffer`` of one ring per network (``paltorch.pal.buffers``).
+
+**Discount over an action's duration** (``discount``): ``"action"`` (default) discounts once per
+completed action, ``target = r + gamma max_a Q'(s', a)``, as Eq. 1 does in the tabular learner;
+``"turn"`` discounts per Robocode turn, ``r + gamma^d max_a Q'(s', a)`` for an action that ran
+``d`` turns (semi-Markov Q-learning, Bradtke & Duff 1995), through ``TD0Estimator``'s
+``steps_to_next_obs`` entry. Terminal transitions (death, the decided round) never bootstrap.
+
+The loss is the squared TD error (``DQNLoss``'s ``l2``), not the Huber loss: Huber's gradient is
+the sign of the error wherever it exceeds 1, and Eq. 2 rewards are tens of energy points, so two
+personalities' adjusted rewards would give the same updates until the errors were small
+(``tests/pal/test_dqn.py``). No reward or target is normalised, for the same reason.
+
+Every replication's networks see only its own transitions and draw their own random numbers
+(initial weights, exploration, minibatches: ``paltorch.arena.rng``), and the loss is a sum of
+per-network means, so each network's gradient is its own (Adam acts per element): replications
+stay independent samples, as in the tabular learner.
+"""
+
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDict, TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+from torch import Tensor, nn
+from torchrl.data import Categorical
+from torchrl.modules import QValueActor
+from torchrl.objectives import DQNLoss, SoftUpdate
+
+from paltorch.arena import rng
+from paltorch.pal.buffers import group_replay_buffer
+from paltorch.pal.networks import GroupedMLP, ObservationInput, groups_per_battle, observation_key
+from paltorch.pal.personality import ROLES
+from paltorch.pal.qtable import _LANES, NUM_ACTIONS, greedy_random_ties
+from paltorch.robots.features import num_features
+from paltorch.robots.perception import NUM_STATES
+
+DISCOUNTS = ("action", "turn")  # learner.discount: gamma per completed action (Eq. 1's) or per turn
+
+
+class NeuralAgents(nn.Module):
+    """The Q-networks of the three roles: ``actors[role]`` is a ``QValueActor`` reading the role's
+    observation (``[G, K]`` batches; ``paltorch.pal.networks``).
+
+    Only teams that learn have networks: team 0 of every battle, and team 1 where the opponent is
+    a learning PAL team (``learning``). Their ``G`` networks are ordered battle-major.
+
+    Args:
+        num_battles: B. teams: T. robots_per_team: R.
+        observation: ``table2`` or ``features`` (``env.observation``). share: ``team`` or ``robot``.
+        hidden: the hidden layers' widths. seed: stream seed. battle_ids: ``[B]`` battle ids.
+        learning: ``[B, T]`` bool, the teams that learn (default: all).
+    """
+
+    def __init__(self, num_battles: int, teams: int, robots_per_team: int, observation: str, share: str,
+                 hidden: list[int], seed: int, battle_ids: Tensor, learning: Tensor | None = None) -> None:  # fmt: skip
+        super().__init__()
+        b, t, r = int(num_battles), int(teams), int(robots_per_team)
+        self.num_battles, self.teams, self.robots_per_team = b, t, r
+        self.observation, self.share = observation, share
+        self.groups_per_battle = groups_per_battle(share, t, r)  # network slots per battle
+        self.per_group = r if share == "team" else 1  # K: agents of one network (its robots)
+        self.key = observation_key(observation)
+        learning = (
+            torch.ones(b, t, dtype=torch.bool) if learning is None else torch.as_tensor(learning, dtype=torch.bool)
+        )
+        slot_learns = learning.reshape(-1).repeat_interleave(self.groups_per_battle // t)  # [B gpb]
+        self.register_buffer("rows", slot_learns.nonzero()[:, 0])  # [G] the slot of each network
+        agent_group = torch.full((b * self.groups_per_battle,), -1, dtype=torch.int64)
+        agent_group[self.rows] = torch.arange(self.rows.numel())
+        self.register_buffer("agent_group", agent_group.repeat_interleave(self.per_group))  # [B T R] network, -1
+        width = NUM_STATES if observation == "table2" else num_features(r)
+        seeds = torch.full((b,), int(seed), dtype=torch.int64)
+        ids = torch.as_tensor(battle_ids, dtype=torch.int64)
+        self.actors = nn.ModuleDict()
+        for i, role in enumerate(ROLES):
+            net = GroupedMLP(self.groups_per_battle, [width, *hidden, NUM_ACTIONS[role]], seeds, ids, stream=i,
+                             rows=self.rows)  # fmt: skip
+            module = nn.Sequential(ObservationInput(observation), net)
+            spec = Categorical(NUM_ACTIONS[role])
+            self.actors[role] = QValueActor(module, in_keys=[self.key], spec=spec, action_space="categorical")
+
+    @property
+    def groups(self) -> int:
+        """G, networks per role."""
+        return self.rows.numel()
+
+    @property
+    def group_battle(self) -> Tensor:
+        """``[G]`` the battle of each network."""
+        return self.rows // self.groups_per_battle
+
+    def grouped(self, x: Tensor) -> Tensor:
+        """``[B, T, R, ...] -> [G, K, ...]`` the agents of each network (K = R per team, or 1 per robot)."""
+        return x.reshape(self.num_battles * self.groups_per_battle, self.per_group, *x.shape[3:])[self.rows]
+
+    def group_of(self, agent: Tensor) -> Tensor:
+        """``[M]`` flat ``[B, T, R]`` agent indices -> ``[M]`` their networks (-1: a team that does not learn)."""
+        return self.agent_group[agent]
+
+    def values(self, role: str, obs: Tensor) -> Tensor:
+        """``obs [B, T, R, ...] -> [B, T, R, A]`` every agent's action values (one batched forward; 0
+        for the agents of teams that do not learn)."""
+        module = self.actors[role].module[0].module  # the Sequential inside QValueActor's TensorDictModule
+        q = module(self.grouped(obs))  # [G, K, A]
+        out = q.new_zeros(self.num_battles * self.groups_per_battle, self.per_group, q.shape[-1])
+        out[self.rows] = q
+        return out.reshape(*obs.shape[:3], q.shape[-1])
+
+
+class NeuralEpsilonGreedyPolicy(TensorDictModuleBase):
+    """Epsilon-greedy over ``NeuralAgents``, with a linear epsilon schedule per battle.
+
+    As ``EpsilonGreedyPolicy`` (the same random lanes of the battles' EXPLORATION streams, argmax
+    ties broken at random), except that the values come from the networks and epsilon falls from
+    ``epsilon_start`` to ``epsilon`` over the battle's first ``epsilon_turns`` turns. (TorchRL's
+    ``EGreedyModule`` draws from the global RNG, which would tie a battle's choices to the batch.)
+    """
+
+    def __init__(self, agents: NeuralAgents, epsilon: float, epsilon_start: float, epsilon_turns: int,
+                 seed: int = 0, battle_ids: Tensor | None = None) -> None:  # fmt: skip
+        super().__init__()
+        self.agents = agents
+        self.in_keys = [(r, k) for r in ROLES for k in (agents.key, "mask")]
+        self.out_keys = [(r, "action") for r in ROLES]
+        b = agents.num_battles
+        self.epsilon, self.epsilon_start, self.epsilon_turns = float(epsilon), float(epsilon_start), int(epsilon_turns)
+        self.register_buffer("seed", torch.full((b,), int(seed), dtype=torch.int64))
+        ids = torch.arange(b) if battle_ids is None else torch.as_tensor(battle_ids, dtype=torch.int64)
+        self.register_buffer("battle_ids", ids)
+        self.register_buffer("calls", torch.zeros(b, dtype=torch.int64))  # [B] turns played
+
+    def current_epsilon(self) -> Tensor:
+        """``[B]`` float64 epsilon of each battle at its current turn."""
+        left = (1.0 - self.calls.to(torch.float64) / max(1, self.epsilon_turns)).clamp(min=0.0)
+        return self.epsilon + (self.epsilon_start - self.epsilon) * left
+
+    @torch.no_grad()
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        eps = self.current_epsilon()  # [B]
+        for i, role in enumerate(ROLES):
+            obs = tensordict.get((role, self.agents.key))  # [B, T, R(, F)]
+            mask = tensordict.get((role, "mask"))  # [B, T, R]
+            held = tensordict.get((role, "running_action"), None)
+            action = torch.zeros(mask.shape, dtype=torch.int64) if held is None else held.clone()
+            chooser = mask.reshape(-1).nonzero()[:, 0]  # [M]
+            if chooser.numel():
+                t, r = mask.shape[-2:]
+                battle, agent_in_battle = chooser // (t * r), chooser % (t * r)
+                q = self.agents.values(role, obs).reshape(-1, NUM_ACTIONS[role])[chooser].to(torch.float64)  # [M, A]
+                n = q.shape[-1]
+                lanes = (i * t * r + agent_in_battle)[:, None] * _LANES + torch.arange(2 + n)
+                u = rng.uniform(
+                    self.seed, self.battle_ids, rng.EXPLORATION, self.calls, lanes, torch.float64, rows=battle
+                )  # fmt: skip  [M, 2+A]
+                greedy = greedy_random_ties(q, u[..., 2:])
+                random = (u[..., 1] * n).to(torch.int64).clamp(max=n - 1)
+                chosen = torch.where(u[..., 0] < eps[battle], random, greedy)
+                action.view(-1).index_copy_(0, chooser, chosen)
+            tensordict.set((role, "action"), action)
+        self.calls += 1
+        return tensordict
+
+
+class DQNLearner(nn.Module):
+    """Replay, gradient steps and target updates of the three roles' ``NeuralAgents``.
+
+    ``update(step_td, active)`` has ``TabularQLearner.update``'s contract: it remembers the choices
+    at t, writes the actions completed at t + 1 into the replay memory, and every ``update_every``
+    turns after the first ``warmup`` takes ``updates`` gradient steps (one Adam step over the three
+    roles' ``DQNLoss``, then ``SoftUpdate``), each on ``batch_size`` transitions of every network
+    from its own replay ring. The schedule counts turns, which every battle of a batch plays alike,
+    so it does not depend on the batch.
+
+    Args:
+        agents: the networks (shared with the policy). gamma: discount in [0, 1]. lr: Adam's step.
+        batch_size: transitions per network and gradient step. buffer_size: transitions each
+            network's ring holds. update_every: turns between updates. updates: gradient steps per
+            update. warmup: turns played before the first update (the replay rings fill meanwhile). tau: the target network's
+            soft-update rate (SoftUpdate's ``tau``). discount: ``action`` or ``turn`` (see the
+            module docstring). double_dqn: DQNLoss's double DQN target. seed, battle_ids: streams.
+    """
+
+    def __init__(self, agents: NeuralAgents, gamma: float = 0.9, lr: float = 1e-3, batch_size: int = 32,
+                 buffer_size: int = 2000, update_every: int = 4, updates: int = 1, warmup: int = 64,
+                 tau: float = 0.01, discount: str = "action", double_dqn: bool = False, seed: int = 0,
+                 battle_ids: Tensor | None = None) -> None:  # fmt: skip
+        super().__init__()
+        if discount not in DISCOUNTS:
+            raise ValueError(f"learner.discount must be one of {list(DISCOUNTS)}, got {discount!r}")
+        self.agents, self.gamma, self.discount = agents, float(gamma), discount
+        self.batch_size, self.update_every, self.updates = int(batch_size), int(update_every), int(updates)
+        self.warmup = int(warmup)
+        b, t, r = agents.num_battles, agents.teams, agents.robots_per_team
+        ids = torch.arange(b) if battle_ids is None else torch.as_tensor(battle_ids, dtype=torch.int64)
+        seeds = torch.full((b,), int(seed), dtype=torch.int64)
+        self.losses = nn.ModuleDict()
+        self.buffers_ = {}
+        self.writers, self.samplers = {}, {}
+        self.memory: dict[str, dict[str, Tensor]] = {}  # role -> entry -> the storage's tensor (no copy)
+        self.target_updates = {}
+        width = () if agents.observation == "table2" else (num_features(r),)
+        obs_dtype = torch.int64 if agents.observation == "table2" else torch.float32
+        for i, role in enumerate(ROLES):
+            loss = DQNLoss(agents.actors[role], loss_function="l2", delay_value=True, double_dqn=double_dqn,
+                           action_space="categorical", reduction="sum")  # fmt: skip
+            loss.make_value_estimator(gamma=self.gamma)
+            loss.loss_mask_key = "valid"
+            self.losses[role] = loss
+            self.target_updates[role] = SoftUpdate(loss, tau=tau)
+            template = self._template(width, obs_dtype)
+            buf, writer, sampler = group_replay_buffer(template, agents.groups, buffer_size, seeds, ids,
+                                                       agents.groups_per_battle, stream=i, rows=agents.rows)  # fmt: skip
+            self.buffers_[role], self.writers[role], self.samplers[role] = buf, writer, sampler
+            rows = buf.storage._storage  # [G * buffer_size] TensorDict: the memory itself, for checkpoints
+            self.memory[role] = {".".join(k) if isinstance(k, tuple) else k: v
+                                 for k, v in rows.items(include_nested=True, leaves_only=True)}  # fmt: skip
+            self.register_buffer(f"start_obs_{role}", torch.zeros(b, t, r, *width, dtype=obs_dtype))
+            self.register_buffer(f"start_action_{role}", torch.zeros(b, t, r, dtype=torch.int64))
+            self.register_buffer(f"start_turn_{role}", torch.zeros(b, t, r, dtype=torch.int64))
+        self.params = [p for p in self.losses.parameters() if p.requires_grad]
+        self.optimizer = torch.optim.Adam(self.params, lr=float(lr))
+        self.optimizer_state = _eager_adam_state(self.optimizer)  # [per parameter] {step, exp_avg, exp_avg_sq}
+        self.register_buffer("calls", torch.zeros((), dtype=torch.int64))  # turns seen
+        self.register_buffer("gradient_steps", torch.zeros((), dtype=torch.int64))
+        self.stats = {f"loss/{role}": 0.0 for role in ROLES}  # the last gradient step's losses (TensorBoard)
+
+    def _template(self, width: tuple[int, ...], obs_dtype: torch.dtype) -> TensorDict:
+        """One transition with every entry the replay memory stores."""
+        key = self.agents.key
+        scalar = lambda dtype: torch.zeros((), dtype=dtype)  # noqa: E731
+        data = {key: torch.zeros(width, dtype=obs_dtype), "action": scalar(torch.int64), "group": scalar(torch.int64),
+                ("next", key): torch.zeros(width, dtype=obs_dtype), ("next", "reward"): torch.zeros(1),
+                ("next", "reward_base"): torch.zeros(1), ("next", "done"): torch.zeros(1, dtype=torch.bool),
+                ("next", "terminated"): torch.zeros(1, dtype=torch.bool)}  # fmt: skip
+        if self.discount == "turn":
+            data["steps_to_next_obs"] = torch.zeros(1, dtype=torch.int64)
+        return TensorDict(data, batch_size=[])
+
+    def case_networks(self, battles: slice) -> dict[str, Tensor]:
+        """``role/weights.i`` / ``role/biases.i`` -> ``[networks of these battles, ...]`` the Q-networks'
+        parameters of the battles ``battles`` (a case's replications), for its ``networks.pt``."""
+        battle = self.agents.group_battle
+        rows = (battle >= battles.start) & (battle < battles.stop)  # [G]
+        out = {}
+        for role in ROLES:
+            net = self.agents.actors[role].module[0].module[1]
+            for name, p in net.named_parameters():
+                out[f"{role}/{name}"] = p.detach()[rows]
+        return out
+
+    def replay(self, role: str):
+        """The role's ``TensorDictReplayBuffer``."""
+        return self.buffers_[role]
+
+    def remember_choices(self, tensordict: TensorDictBase) -> None:
+        """Stores (observation, action, turn) where ``(role, "mask")`` is True at time t."""
+        turn = tensordict.get("turn")[:, :, None]  # [B, 1, 1]
+        for role in ROLES:
+            mask = tensordict.get((role, "mask"))  # [B, T, R]
+            obs = getattr(self, f"start_obs_{role}")
+            wide = mask.view(*mask.shape, *([1] * (obs.dim() - 3)))
+            obs.copy_(torch.where(wide, tensordict.get((role, self.agents.key)), obs))
+            act = getattr(self, f"start_action_{role}")
+            act.copy_(torch.where(mask, tensordict.get((role, "action")), act))
+            start = getattr(self, f"start_turn_{role}")
+            start.copy_(torch.where(mask, turn, start))
+
+    def transitions(self, role: str, step_td: TensorDictBase, done: Tensor) -> TensorDict:
+        """``[M]`` the transitions of the agents ``done [B, T, R]`` whose action completed at t + 1."""
+        g = step_td.get(("next", role))
+        agent = done.reshape(-1).nonzero()[:, 0]  # [M] flat agent index
+        key = self.agents.key
+        flat = lambda x: x.reshape(-1, *x.shape[3:])[agent]  # noqa: E731  [B, T, R, ...] -> [M, ...]
+        terminal = flat(g.get("terminal"))[:, None]  # [M, 1]
+        data = {
+            key: flat(getattr(self, f"start_obs_{role}")), "action": flat(getattr(self, f"start_action_{role}")),
+            "group": self.agents.group_of(agent), ("next", key): flat(g.get(key)),
+            ("next", "reward"): flat(g.get("reward")).to(torch.float32),
+            ("next", "reward_base"): flat(g.get("reward_base", g.get("reward"))).to(torch.float32),
+            ("next", "done"): terminal, ("next", "terminated"): terminal.clone(),
+        }  # fmt: skip
+        if self.discount == "turn":
+            turn = step_td.get(("next", "turn"))[:, :, None].expand(done.shape)  # [B, T, R]
+            data["steps_to_next_obs"] = (flat(turn) - flat(getattr(self, f"start_turn_{role}")))[:, None]
+        return TensorDict(data, batch_size=[agent.numel()])
+
+    @torch.no_grad()
+    def update(self, step_td: TensorDictBase, active: Tensor | None = None) -> None:
+        """Remembers the choices at t, stores the transitions completed at t + 1, and learns every
+        ``update_every`` turns after the first ``warmup``; ``active [B]``: the battles that still
+        learn (None: all)."""
+        self.remember_choices(step_td)
+        for role in ROLES:
+            done = step_td.get(("next", role, "completed"))  # [B, T, R]
+            if active is not None:
+                done = done & active[:, None, None]
+            if bool(done.any()):
+                self.replay(role).extend(self.transitions(role, step_td, done))
+        self.calls += 1
+        calls = int(self.calls)
+        if calls >= self.warmup and calls % self.update_every == 0:
+            with torch.enable_grad():
+                for _ in range(self.updates):
+                    self.gradient_step(active)
+
+    def gradient_step(self, active: Tensor | None = None) -> None:
+        """One Adam step of every network, on ``batch_size`` of its own transitions.
+
+        Every parameter takes the step, also a network with nothing to learn from yet (its gradient
+        is zero, so it does not move): Adam's step count, and with it its bias correction, is then
+        the same for every network, whatever the other battles of the batch did. The networks of
+        battles that no longer learn (``active``) keep their weights and Adam state exactly.
+        """
+        agents = self.agents
+        battle = agents.group_battle  # [G]
+        total = None
+        for role in ROLES:
+            ready = self.writers[role].held() > 0  # [G]
+            if active is not None:
+                ready = ready & active[battle]
+            if not bool(ready.any()):
+                continue
+            k = self.batch_size
+            sample = self.replay(role).sample(agents.groups * k).reshape(agents.groups, k)  # [G, K]
+            sample.set("valid", ready[:, None].expand(agents.groups, k).clone())
+            loss = self.losses[role](sample).get("loss") / k  # the sum over networks of their mean losses
+            self.stats[f"loss/{role}"] = float(loss.detach()) / int(ready.sum())
+            total = loss if total is None else total + loss
+        self.optimizer.zero_grad(set_to_none=False)
+        if total is not None:
+            total.backward()
+        frozen = None if active is None or bool(active.all()) else ~active[battle]  # [G] networks to keep as they are
+        kept = None if frozen is None else [(t, t[frozen].clone()) for t in self._group_tensors()]
+        self.optimizer.step()
+        if kept is not None:
+            for t, old in kept:
+                t[frozen] = old
+        for role in ROLES:
+            self.target_updates[role].step()
+        self.gradient_steps += 1
+
+    def _group_tensors(self) -> list[Tensor]:
+        """Every tensor with one row per network: the parameters and their Adam moments (``[G, ...]``)."""
+        out = [p.data for p in self.params]
+        for state in self.optimizer_state:
+            out += [state["exp_avg"], state["exp_avg_sq"]]
+        return out
+
+
+def _eager_adam_state(optimizer: torch.optim.Adam) -> list[dict[str, Tensor]]:
+    """Adam's per-parameter state, created now as Adam would at its first step (zeros, step 0), so
+    that a checkpoint can be loaded into a fresh learner in place (``paltorch.state``)."""
+    out = []
+    for group in optimizer.param_groups:
+        for p in group["params"]:
+            state = optimizer.state[p]
+            state["step"] = torch.tensor(0.0, dtype=torch.float32)
+            state["exp_avg"] = torch.zeros_like(p, memory_format=torch.preserve_format)
+            state["exp_avg_sq"] = torch.zeros_like(p, memory_format=torch.preserve_format)
+            out.append(state)
+    return out
