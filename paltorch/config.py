@@ -105,22 +105,29 @@ class TalliesSettings:
         return {role: getattr(self, role) for role in ROLES}
 
 
-LEARNERS = ("tabular", "dqn")  # learner.name: Eq. 1 tables (the paper's), or deep Q-networks (paltorch.pal.dqn)
-NEURAL_LEARNERS = ("dqn",)
-NEURAL_KEYS = ("epsilon_start", "epsilon_turns", "lr", "hidden", "share", "batch_size", "buffer_size", "update_every",
-               "updates", "warmup", "tau", "discount", "double_dqn")  # fmt: skip  the neural learners' own keys
+LEARNERS = ("tabular", "dqn", "ppo")  # learner.name: Eq. 1 tables (the paper's), deep Q-networks, independent PPO
+NEURAL_LEARNERS = ("dqn", "ppo")
+LEARNER_KEYS = {  # the keys each learner takes besides name, gamma and reward_adjustment
+    "tabular": ("alpha", "epsilon"),
+    "dqn": ("epsilon", "epsilon_start", "epsilon_turns", "lr", "hidden", "share", "batch_size", "buffer_size",
+            "update_every", "updates", "warmup", "tau", "discount", "double_dqn"),
+    "ppo": ("lr", "hidden", "share", "rollout_turns", "epochs", "clip_epsilon", "gae_lambda", "entropy_coef",
+            "critic_coef", "discount"),
+}  # fmt: skip
+NEURAL_KEYS = tuple(dict.fromkeys(k for n in NEURAL_LEARNERS for k in LEARNER_KEYS[n] if k != "epsilon"))
 OBSERVATIONS = ("table2", "features")  # env.observation (paltorch.envs.battle_env.OBSERVATIONS)
 
 
 @dataclass
 class LearnerSettings:
-    """The PAL agents' learner (``conf/learner``): ``tabular`` (Eq. 1, the paper's; ``learner=default``)
-    or ``dqn`` (``paltorch.pal.dqn``). The neural learners' keys are None for the tabular one."""
+    """The PAL agents' learner (``conf/learner``): ``tabular`` (Eq. 1, the paper's; ``learner=default``),
+    ``dqn`` (``paltorch.pal.dqn``) or ``ppo`` (``paltorch.pal.ppo``). A key a learner does not take
+    (``LEARNER_KEYS``) is None."""
 
-    name: str = "tabular"  # tabular or dqn
+    name: str = "tabular"  # tabular, dqn or ppo
     alpha: float | None = 0.1  # [A] tabular: learning rate, in [0, 1] (None for the neural learners: lr)
     gamma: float = 0.9  # [A] discount, in [0, 1]
-    epsilon: float = 0.1  # [A] exploration rate, in [0, 1] (neural: the schedule's final value)
+    epsilon: float | None = 0.1  # [A] exploration rate, in [0, 1] (dqn: the schedule's final value; ppo: None)
     reward_adjustment: str = "scale"  # Eq. 3 on negative base rewards: scale (as printed), gains, bonus
     epsilon_start: float | None = None  # neural: exploration rate at a battle's first turn, in [0, 1]
     epsilon_turns: int | None = None  # neural: turns over which epsilon falls linearly to ``epsilon``
@@ -135,11 +142,17 @@ class LearnerSettings:
     tau: float | None = None  # neural: the target network's soft-update rate, in (0, 1]
     discount: str | None = None  # neural: gamma per completed action (action, Eq. 1's) or per turn (turn)
     double_dqn: bool | None = None  # dqn: double-DQN targets
+    rollout_turns: int | None = None  # ppo: turns per rollout (decisions completed meanwhile are its samples)
+    epochs: int | None = None  # ppo: full-batch gradient steps per rollout
+    clip_epsilon: float | None = None  # ppo: the probability ratio's clip, in (0, 1)
+    gae_lambda: float | None = None  # ppo: GAE's lambda, in [0, 1]
+    entropy_coef: float | None = None  # ppo: weight of the entropy bonus, >= 0
+    critic_coef: float | None = None  # ppo: weight of the critic's loss, >= 0
 
     def own_keys(self) -> dict[str, Any]:
         """The keys this learner takes, with their values (hparams, case.json)."""
-        skip = set(NEURAL_KEYS) if self.name == "tabular" else {"alpha"}
-        return {k: v for k, v in dataclasses.asdict(self).items() if k not in skip}
+        own = {"name", "gamma", "reward_adjustment", *LEARNER_KEYS.get(self.name, ())}
+        return {k: v for k, v in dataclasses.asdict(self).items() if k in own}
 
 
 @dataclass
@@ -384,36 +397,50 @@ def _unit(key: str, value) -> None:
 def _check_learner(lrn: LearnerSettings) -> None:
     """The learner's keys: its own set and checked, the other learners' unset (one line naming the key)."""
     _choice("learner.name", lrn.name, LEARNERS)
-    for key in ("gamma", "epsilon"):
-        _unit(f"learner.{key}", getattr(lrn, key))
-    if lrn.name == "tabular":
-        _unit("learner.alpha", lrn.alpha)
-        for key in NEURAL_KEYS:
-            if getattr(lrn, key) is not None:
-                raise ConfigError(
-                    f"learner.{key} is a key of the neural learners (learner={', '.join(NEURAL_LEARNERS)}); the tabular "
-                    "learner takes learner.alpha, gamma, epsilon and reward_adjustment"
-                )
-        return
-    if lrn.alpha is not None:
-        raise ConfigError(f"learner.alpha is the tabular learner's step size; learner={lrn.name} takes learner.lr")
-    for key in NEURAL_KEYS:
+    _unit("learner.gamma", lrn.gamma)
+    own = LEARNER_KEYS[lrn.name]
+    for key in sorted({k for keys in LEARNER_KEYS.values() for k in keys} - set(own)):
+        if getattr(lrn, key) is None:
+            continue
+        takers = "/".join(n for n, keys in LEARNER_KEYS.items() if key in keys)
+        if lrn.name == "tabular":
+            raise ConfigError(
+                f"learner.{key} is a key of the neural learners (learner={takers}); the tabular learner takes "
+                "learner.alpha, gamma, epsilon and reward_adjustment"
+            )
+        if key == "alpha":
+            raise ConfigError(f"learner.alpha is the tabular learner's step size; learner={lrn.name} takes learner.lr")
+        raise ConfigError(f"learner.{key} is a key of learner={takers}; learner={lrn.name} takes {', '.join(own)}")
+    for key in own:
         if getattr(lrn, key) is None:
             raise ConfigError(f"learner.{key} must be set for learner={lrn.name} (conf/learner/{lrn.name}.yaml sets it)")
-    _unit("learner.epsilon_start", lrn.epsilon_start)
-    _unit("learner.tau", lrn.tau)
-    if lrn.tau == 0:
-        raise ConfigError("learner.tau must be a number in (0, 1], got 0 (the target network would never move)")
-    for key in ("epsilon_turns", "batch_size", "buffer_size", "update_every", "updates", "warmup"):
-        _integer(f"learner.{key}", getattr(lrn, key), 0 if key == "epsilon_turns" else 1)
+    for key in ("alpha", "epsilon", "epsilon_start", "gae_lambda"):
+        if key in own:
+            _unit(f"learner.{key}", getattr(lrn, key))
+    for key in ("tau", "clip_epsilon"):
+        if key in own:
+            value = getattr(lrn, key)
+            _unit(f"learner.{key}", value)
+            if value == 0:
+                raise ConfigError(f"learner.{key} must be a number in (0, 1], got 0")
+    for key in ("epsilon_turns", "batch_size", "buffer_size", "update_every", "updates", "warmup", "rollout_turns",
+                "epochs"):  # fmt: skip
+        if key in own:
+            _integer(f"learner.{key}", getattr(lrn, key), 0 if key == "epsilon_turns" else 1)
+    for key in ("entropy_coef", "critic_coef"):
+        value = getattr(lrn, key)
+        if key in own and (isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0):
+            raise ConfigError(f"learner.{key} must be a number >= 0, got {value!r}")
+    if lrn.name == "tabular":
+        return
     if isinstance(lrn.lr, bool) or not isinstance(lrn.lr, (int, float)) or not lrn.lr > 0:
         raise ConfigError(f"learner.lr must be a number > 0, got {lrn.lr!r}")
     hidden = lrn.hidden
     if not isinstance(hidden, (list, tuple)) or any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in hidden):
         raise ConfigError(f"learner.hidden must list the hidden layers' widths, integers >= 1 (e.g. [64, 64]), got {hidden!r}")
     _choice("learner.share", lrn.share, ("team", "robot"))
-    _choice("learner.discount", lrn.discount, ("action", "turn"))
-    if not isinstance(lrn.double_dqn, bool):
+    _choice("learner.discount", lrn.discount, ("action", "turn") if lrn.name == "dqn" else ("action",))
+    if lrn.name == "dqn" and not isinstance(lrn.double_dqn, bool):
         raise ConfigError(f"learner.double_dqn must be true or false, got {lrn.double_dqn!r}")
 
 

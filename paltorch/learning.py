@@ -20,6 +20,7 @@ from paltorch.metrics.energy_derivative import team_ed
 from paltorch.pal.dqn import DQNLearner, NeuralAgents, NeuralEpsilonGreedyPolicy
 from paltorch.pal.models import check_catalog, is_vector
 from paltorch.pal.personality import ROLES, check_adjustment
+from paltorch.pal.ppo import NeuralActorCritic, NeuralSamplingPolicy, PPOLearner
 from paltorch.pal.qtable import EpsilonGreedyPolicy, QTables, TabularQLearner
 from paltorch.pal.transforms import PersonalityReward
 
@@ -81,11 +82,19 @@ def build(
 
 def _neural(learner: str, base: BattleEnv, gamma: float, epsilon: float, seed: int, keys: dict):
     """The policy and learner of a neural ``learner`` over ``base``'s battles."""
-    if learner != "dqn":
-        raise ValueError(f"learner.name must be one of ['tabular', 'dqn'], got {learner!r}")
+    if learner not in ("dqn", "ppo"):
+        raise ValueError(f"learner.name must be one of ['tabular', 'dqn', 'ppo'], got {learner!r}")
     learning = torch.tensor([[True, o == "learning"] for o in base.opponents])  # [B, T] the teams that learn
-    agents = NeuralAgents(base.num_battles, 2, base.robots_per_team, base.observation, keys["share"],
-                          list(keys["hidden"]), seed, base.battle_ids, learning)  # fmt: skip
+    layout = (base.num_battles, 2, base.robots_per_team, base.observation, keys["share"], list(keys["hidden"]), seed,
+              base.battle_ids, learning)  # fmt: skip
+    if learner == "ppo":
+        agents = NeuralActorCritic(*layout)
+        policy = NeuralSamplingPolicy(agents, seed=seed, battle_ids=base.battle_ids)
+        ppo = PPOLearner(agents, gamma=gamma, lr=keys["lr"], rollout_turns=keys["rollout_turns"], epochs=keys["epochs"],
+                         clip_epsilon=keys["clip_epsilon"], gae_lambda=keys["gae_lambda"],
+                         entropy_coef=keys["entropy_coef"], critic_coef=keys["critic_coef"])  # fmt: skip
+        return policy, ppo
+    agents = NeuralAgents(*layout)
     policy = NeuralEpsilonGreedyPolicy(agents, epsilon, keys["epsilon_start"], keys["epsilon_turns"], seed=seed,
                                        battle_ids=base.battle_ids)  # fmt: skip
     dqn = DQNLearner(
@@ -121,7 +130,10 @@ def learn(
     """
     if isinstance(rounds, bool) or int(rounds) != rounds or rounds < 1:
         raise ValueError(f"rounds must be an integer >= 1, got {rounds!r}")
-    if check_loop(loop, env.base_env.backend, "tabular" if isinstance(learner, TabularQLearner) else "dqn") == "fused":
+    if (
+        check_loop(loop, env.base_env.backend, "tabular" if isinstance(learner, TabularQLearner) else "neural")
+        == "fused"
+    ):
         return _learn_fused(env, policy, learner, rounds)
     b = env.batch_size[0]
     dev = env.device

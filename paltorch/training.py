@@ -327,6 +327,8 @@ def run(cfg: TrainConfig, warm_clip: bool = False) -> RunResult:
             notice.stop()
             raise
         td = _td_of(state["td"], env) if state["td"] is not None else td
+        if state.get("learner_extra") is not None:  # what a learner keeps beside its tensors (a PPO rollout)
+            learner.load_extra_state(state["learner_extra"])
     else:
         run_dir.mkdir(parents=True, exist_ok=True)
         notice = _CompileNotice(compiled_loop, clip)
@@ -349,6 +351,7 @@ def run(cfg: TrainConfig, warm_clip: bool = False) -> RunResult:
         save_checkpoint(run_dir, {
             "config": _comparable(cfg), "tensors": tensors, "values": values,
             "td": None if loop_td is None else {"batch_size": list(loop_td.batch_size), "data": loop_td.to_dict()},
+            "learner_extra": learner.extra_state() if hasattr(learner, "extra_state") else None,
             "logged_rounds": now, "turns": turns_before + turns,
         })  # fmt: skip
         write_json(run_dir / RUN_FILE, {

@@ -52,13 +52,15 @@ def app(cfg: DictConfig) -> float | None:
 
 
 def next_steps(run_dir: Path, case_dir: Path) -> str:
-    """Where the results are and the commands that look at them."""
-    return "\n".join([
+    """Where the results are and the commands that look at them (a replay needs the tabular learner's tables)."""
+    lines = [
         f"results in {run_dir}; next:",
         f"  tensorboard --logdir {run_dir}",
         f"  python scripts/report.py {run_dir}",
-        f"  python scripts/replay.py {case_dir}",
-    ])  # fmt: skip
+    ]
+    if (Path(case_dir) / "qtables.pt").is_file():
+        lines.append(f"  python scripts/replay.py {case_dir}")
+    return "\n".join(lines)
 
 
 def main() -> None:

@@ -288,49 +288,56 @@ def test_a_run_whose_kernels_are_not_cached_says_it_is_compiling(tmp_path, monke
 DQN = {"name": "dqn", "alpha": None, "epsilon": 0.05, "epsilon_start": 1.0, "epsilon_turns": 200, "lr": 1e-3,
        "hidden": [16], "share": "team", "batch_size": 8, "buffer_size": 300, "update_every": 2, "updates": 1,
        "warmup": 20, "tau": 0.05, "discount": "action", "double_dqn": False}  # fmt: skip
+PPO = {"name": "ppo", "alpha": None, "epsilon": None, "lr": 1e-3, "hidden": [16], "share": "robot", "rollout_turns": 30,
+       "epochs": 2, "clip_epsilon": 0.2, "gae_lambda": 0.95, "entropy_coef": 0.01, "critic_coef": 0.5,
+       "discount": "action"}  # fmt: skip
+NEURAL = {"dqn": DQN, "ppo": PPO}
 
 
-def dqn_results(folder: Path) -> dict:
+def neural_results(folder: Path) -> dict:
     m = np.load(folder / "metrics.npz")
     out = {k: m[k] for k in m.files}
     out.update({f"net_{k}": v.numpy() for k, v in torch.load(folder / "networks.pt", weights_only=True).items()})
     return out
 
 
-@pytest.fixture(scope="module")
-def dqn_reference(tmp_path_factory) -> Path:
-    """An uninterrupted dqn run (features) of the small learning-opponent case."""
-    out = tmp_path_factory.mktemp("dqn_reference")
-    run(config(out, opponent={"name": "learning"}, commander={"name": "FN"}, learner=DQN,
-               env={"observation": "features"}))  # fmt: skip
-    return out
+def neural_config(out: Path, learner: str, **extra) -> TrainConfig:
+    return config(out, opponent={"name": "learning"}, commander={"name": "FN"}, learner=NEURAL[learner],
+                  env={"observation": "features"}, **extra)  # fmt: skip
 
 
-def test_a_dqn_run_writes_its_files_and_repeats_bit_for_bit(tmp_path, dqn_reference):
+@pytest.fixture(scope="module", params=["dqn", "ppo"])
+def neural_reference(request, tmp_path_factory) -> tuple[str, Path]:
+    """An uninterrupted run (features) of the small learning-opponent case with each neural learner."""
+    out = tmp_path_factory.mktemp(f"{request.param}_reference")
+    run(neural_config(out, request.param))
+    return request.param, out
+
+
+def test_a_neural_run_writes_its_files_and_repeats_bit_for_bit(tmp_path, neural_reference):
     """metrics.npz, networks.pt (no Q-tables), TensorBoard curves and a checkpoint; the same seed, the same bits."""
+    learner, reference = neural_reference
     for name in ("metrics.npz", "networks.pt", "case.json", "checkpoint.pt"):
-        assert (dqn_reference / name).is_file(), name
-    assert not (dqn_reference / "qtables.pt").exists()
-    assert len(ed_curve(dqn_reference)) == 6
-    state = load_checkpoint(dqn_reference)
+        assert (reference / name).is_file(), name
+    assert not (reference / "qtables.pt").exists()
+    assert len(ed_curve(reference)) == 6
+    state = load_checkpoint(reference)
     assert int(state["tensors"]["learner/_buffers.gradient_steps"]) > 0  # it learned
     assert any(k.startswith("learner/optimizer_state/") for k in state["tensors"])
-    assert any(k.startswith("learner/memory/") for k in state["tensors"])
-    run(config(tmp_path, opponent={"name": "learning"}, commander={"name": "FN"}, learner=DQN,
-               env={"observation": "features"}))  # fmt: skip
-    assert_same(dqn_results(tmp_path), dqn_results(dqn_reference))
+    run(neural_config(tmp_path, learner))
+    assert_same(neural_results(tmp_path), neural_results(reference))
 
 
 @pytest.mark.slow
-def test_a_killed_dqn_run_resumes_to_the_same_numbers(tmp_path, dqn_reference):
-    """SIGKILL during a dqn run; resume from its last checkpoint (networks, Adam, replay memory, streams) gives
-    the uninterrupted run's metrics and networks, bit for bit."""
+def test_a_killed_neural_run_resumes_to_the_same_numbers(tmp_path, neural_reference):
+    """SIGKILL during a run; resume from its last checkpoint (networks, Adam, the replay memory or the rollout
+    under way, the streams) gives the uninterrupted run's metrics and networks, bit for bit."""
+    learner, reference = neural_reference
     root = str(Path(__file__).resolve().parents[1])
     code = (
-        f"import sys, pathlib; sys.path.insert(0, {root!r}); from tests.test_training_run import config, DQN; "
+        f"import sys, pathlib; sys.path.insert(0, {root!r}); from tests.test_training_run import neural_config; "
         "from paltorch.training import run; "
-        f"run(config(pathlib.Path({str(tmp_path)!r}), opponent={{'name': 'learning'}}, commander={{'name': 'FN'}}, "
-        "learner=DQN, env={'observation': 'features'}, logger={'checkpoint_minutes': 0.0005}))"
+        f"run(neural_config(pathlib.Path({str(tmp_path)!r}), {learner!r}, logger={{'checkpoint_minutes': 0.0005}}))"
     )
     proc = subprocess.Popen([sys.executable, "-c", code])
     deadline = time.monotonic() + 120
@@ -343,7 +350,6 @@ def test_a_killed_dqn_run_resumes_to_the_same_numbers(tmp_path, dqn_reference):
     proc.wait()
     assert read_status(tmp_path)["status"] == "running"
     assert not (tmp_path / "metrics.npz").exists()
-    run(config(tmp_path, resume=True, opponent={"name": "learning"}, commander={"name": "FN"}, learner=DQN,
-               env={"observation": "features"}))  # fmt: skip
-    assert_same(dqn_results(tmp_path), dqn_results(dqn_reference))
-    assert ed_curve(tmp_path) == ed_curve(dqn_reference)
+    run(neural_config(tmp_path, learner, resume=True))
+    assert_same(neural_results(tmp_path), neural_results(reference))
+    assert ed_curve(tmp_path) == ed_curve(reference)

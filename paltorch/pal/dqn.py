@@ -37,21 +37,17 @@ from torchrl.objectives import DQNLoss, SoftUpdate
 
 from paltorch.arena import rng
 from paltorch.pal.buffers import group_replay_buffer
-from paltorch.pal.networks import GroupedMLP, ObservationInput, groups_per_battle, observation_key
+from paltorch.pal.networks import GroupLayout, observation_key, role_network
 from paltorch.pal.personality import ROLES
 from paltorch.pal.qtable import _LANES, NUM_ACTIONS, greedy_random_ties
 from paltorch.robots.features import num_features
-from paltorch.robots.perception import NUM_STATES
 
 DISCOUNTS = ("action", "turn")  # learner.discount: gamma per completed action (Eq. 1's) or per turn
 
 
-class NeuralAgents(nn.Module):
+class NeuralAgents(GroupLayout):
     """The Q-networks of the three roles: ``actors[role]`` is a ``QValueActor`` reading the role's
-    observation (``[G, K]`` batches; ``paltorch.pal.networks``).
-
-    Only teams that learn have networks: team 0 of every battle, and team 1 where the opponent is
-    a learning PAL team (``learning``). Their ``G`` networks are ordered battle-major.
+    observation (``[G, K]`` batches), over the networks of ``GroupLayout``.
 
     Args:
         num_battles: B. teams: T. robots_per_team: R.
@@ -62,58 +58,19 @@ class NeuralAgents(nn.Module):
 
     def __init__(self, num_battles: int, teams: int, robots_per_team: int, observation: str, share: str,
                  hidden: list[int], seed: int, battle_ids: Tensor, learning: Tensor | None = None) -> None:  # fmt: skip
-        super().__init__()
-        b, t, r = int(num_battles), int(teams), int(robots_per_team)
-        self.num_battles, self.teams, self.robots_per_team = b, t, r
-        self.observation, self.share = observation, share
-        self.groups_per_battle = groups_per_battle(share, t, r)  # network slots per battle
-        self.per_group = r if share == "team" else 1  # K: agents of one network (its robots)
-        self.key = observation_key(observation)
-        learning = (
-            torch.ones(b, t, dtype=torch.bool) if learning is None else torch.as_tensor(learning, dtype=torch.bool)
-        )
-        slot_learns = learning.reshape(-1).repeat_interleave(self.groups_per_battle // t)  # [B gpb]
-        self.register_buffer("rows", slot_learns.nonzero()[:, 0])  # [G] the slot of each network
-        agent_group = torch.full((b * self.groups_per_battle,), -1, dtype=torch.int64)
-        agent_group[self.rows] = torch.arange(self.rows.numel())
-        self.register_buffer("agent_group", agent_group.repeat_interleave(self.per_group))  # [B T R] network, -1
-        width = NUM_STATES if observation == "table2" else num_features(r)
-        seeds = torch.full((b,), int(seed), dtype=torch.int64)
-        ids = torch.as_tensor(battle_ids, dtype=torch.int64)
+        super().__init__(num_battles, teams, robots_per_team, share, learning)
+        self.observation, self.key = observation, observation_key(observation)
         self.actors = nn.ModuleDict()
         for i, role in enumerate(ROLES):
-            net = GroupedMLP(self.groups_per_battle, [width, *hidden, NUM_ACTIONS[role]], seeds, ids, stream=i,
-                             rows=self.rows)  # fmt: skip
-            module = nn.Sequential(ObservationInput(observation), net)
+            module = role_network(observation, robots_per_team, hidden, NUM_ACTIONS[role], self, seed, battle_ids, i)
             spec = Categorical(NUM_ACTIONS[role])
             self.actors[role] = QValueActor(module, in_keys=[self.key], spec=spec, action_space="categorical")
-
-    @property
-    def groups(self) -> int:
-        """G, networks per role."""
-        return self.rows.numel()
-
-    @property
-    def group_battle(self) -> Tensor:
-        """``[G]`` the battle of each network."""
-        return self.rows // self.groups_per_battle
-
-    def grouped(self, x: Tensor) -> Tensor:
-        """``[B, T, R, ...] -> [G, K, ...]`` the agents of each network (K = R per team, or 1 per robot)."""
-        return x.reshape(self.num_battles * self.groups_per_battle, self.per_group, *x.shape[3:])[self.rows]
-
-    def group_of(self, agent: Tensor) -> Tensor:
-        """``[M]`` flat ``[B, T, R]`` agent indices -> ``[M]`` their networks (-1: a team that does not learn)."""
-        return self.agent_group[agent]
 
     def values(self, role: str, obs: Tensor) -> Tensor:
         """``obs [B, T, R, ...] -> [B, T, R, A]`` every agent's action values (one batched forward; 0
         for the agents of teams that do not learn)."""
         module = self.actors[role].module[0].module  # the Sequential inside QValueActor's TensorDictModule
-        q = module(self.grouped(obs))  # [G, K, A]
-        out = q.new_zeros(self.num_battles * self.groups_per_battle, self.per_group, q.shape[-1])
-        out[self.rows] = q
-        return out.reshape(*obs.shape[:3], q.shape[-1])
+        return self.ungrouped(module(self.grouped(obs)))
 
 
 class NeuralEpsilonGreedyPolicy(TensorDictModuleBase):

@@ -21,6 +21,7 @@ import torch
 from torch import Tensor, nn
 
 from paltorch.arena import rng
+from paltorch.robots.features import num_features
 from paltorch.robots.perception import NUM_STATES
 
 SHARES = ("team", "robot")  # learner.share: one network per team of a battle, or per robot
@@ -85,12 +86,68 @@ class GroupedMLP(nn.Module):
         return self.weights[0].shape[0]
 
     def forward(self, x: Tensor) -> Tensor:
+        """``[G, ..., in] -> [G, ..., out]`` (the middle dims are the network's rows)."""
+        middle = x.shape[1:-1]
+        x = x.reshape(x.shape[0], -1, x.shape[-1])  # [G, K, in]
         last = len(self.weights) - 1
         for i, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
             x = torch.baddbmm(b, x, w)  # [G, K, out]
             if i < last:
                 x = torch.relu(x)
-        return x
+        return x.reshape(x.shape[0], *middle, x.shape[-1])
+
+
+class GroupLayout(nn.Module):
+    """Which agents each network serves: the ``G`` networks of a role, battle-major.
+
+    Only teams that learn have networks: team 0 of every battle, and team 1 where the opponent is
+    a learning PAL team (``learning``). ``share="team"``: one network per learning team of a
+    battle, its ``K = R`` robots its rows; ``"robot"``: one per robot (``K = 1``).
+
+    Args:
+        num_battles: B. teams: T. robots_per_team: R. share: ``team`` or ``robot``.
+        learning: ``[B, T]`` bool, the teams that learn (default: all).
+    """
+
+    def __init__(self, num_battles: int, teams: int, robots_per_team: int, share: str,
+                 learning: Tensor | None = None) -> None:  # fmt: skip
+        super().__init__()
+        b, t, r = int(num_battles), int(teams), int(robots_per_team)
+        self.num_battles, self.teams, self.robots_per_team, self.share = b, t, r, share
+        self.groups_per_battle = groups_per_battle(share, t, r)  # network slots per battle
+        self.per_group = r if share == "team" else 1  # K: agents of one network (its robots)
+        learning = (
+            torch.ones(b, t, dtype=torch.bool) if learning is None else torch.as_tensor(learning, dtype=torch.bool)
+        )
+        slot_learns = learning.reshape(-1).repeat_interleave(self.groups_per_battle // t)  # [B gpb]
+        self.register_buffer("rows", slot_learns.nonzero()[:, 0])  # [G] the slot of each network
+        agent_group = torch.full((b * self.groups_per_battle,), -1, dtype=torch.int64)
+        agent_group[self.rows] = torch.arange(self.rows.numel())
+        self.register_buffer("agent_group", agent_group.repeat_interleave(self.per_group))  # [B T R] network, -1
+
+    @property
+    def groups(self) -> int:
+        """G, networks per role."""
+        return self.rows.numel()
+
+    @property
+    def group_battle(self) -> Tensor:
+        """``[G]`` the battle of each network."""
+        return self.rows // self.groups_per_battle
+
+    def grouped(self, x: Tensor) -> Tensor:
+        """``[B, T, R, ...] -> [G, K, ...]`` the agents of each network."""
+        return x.reshape(self.num_battles * self.groups_per_battle, self.per_group, *x.shape[3:])[self.rows]
+
+    def ungrouped(self, y: Tensor) -> Tensor:
+        """``[G, K, ...] -> [B, T, R, ...]``, zeros for the agents of teams that do not learn."""
+        out = y.new_zeros(self.num_battles * self.groups_per_battle, self.per_group, *y.shape[2:])
+        out[self.rows] = y
+        return out.reshape(self.num_battles, self.teams, self.robots_per_team, *y.shape[2:])
+
+    def group_of(self, agent: Tensor) -> Tensor:
+        """``[M]`` flat ``[B, T, R]`` agent indices -> ``[M]`` their networks (-1: a team that does not learn)."""
+        return self.agent_group[agent]
 
 
 class ObservationInput(nn.Module):
@@ -110,3 +167,13 @@ class ObservationInput(nn.Module):
 def observation_key(observation: str) -> str:
     """The group key the networks read: ``observation`` (the Table 2 index) or ``features``."""
     return "observation" if observation == "table2" else "features"
+
+
+def role_network(observation: str, robots_per_team: int, hidden: Sequence[int], outputs: int, layout: GroupLayout,
+                 seed: int, battle_ids: Tensor, stream: int) -> nn.Sequential:  # fmt: skip
+    """``observation -> [G, ..., outputs]``: the input encoding then one ``GroupedMLP`` per network of ``layout``."""
+    width = NUM_STATES if observation == "table2" else num_features(robots_per_team)
+    seeds = torch.full((layout.num_battles,), int(seed), dtype=torch.int64)
+    ids = torch.as_tensor(battle_ids, dtype=torch.int64)
+    net = GroupedMLP(layout.groups_per_battle, [width, *hidden, outputs], seeds, ids, stream=stream, rows=layout.rows)
+    return nn.Sequential(ObservationInput(observation), net)

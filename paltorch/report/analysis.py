@@ -70,10 +70,18 @@ def sweep_info(sweep_dir: Path, cases: list[Case], skipped: list[Path], duplicat
         "replications": sorted({c.replications for c in cases}),
         "rounds": sorted({c.rounds for c in cases}),
         "epoch_rounds": sorted({c.epoch_rounds for c in cases}),
-        "learner": [dict(kv) for kv in sorted({tuple(sorted((c.meta.get("learner") or {}).items())) for c in cases})],
+        "learner": _distinct_learners(cases),
         "skipped": [str(p) for p in skipped],
         "duplicates": duplicates,
     }
+
+
+def _distinct_learners(cases: list[Case]) -> list[dict]:
+    """The distinct ``learner`` entries of the cases' case.json (lists, such as a network's hidden
+    widths, compared as tuples), in a stable order."""
+    frozen = lambda v: tuple(v) if isinstance(v, list) else v  # noqa: E731
+    seen = {tuple(sorted((k, frozen(v)) for k, v in (c.meta.get("learner") or {}).items())): c for c in cases}
+    return [dict(c.meta.get("learner") or {}) for _, c in sorted(seen.items(), key=lambda kv: repr(kv[0]))]
 
 
 def case_row(sweep_dir: Path, case: Case) -> dict:
