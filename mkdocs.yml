@@ -10,6 +10,7 @@ theme:
 nav:
   - Home: index.md
   - User guide: guide.md
+  - Neural learners: neural.md
   - Agent models: agent-models.md
   - Search and crossplay: search.md
   - Real Robocode: robocode.md

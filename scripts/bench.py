@@ -22,7 +22,12 @@ with an empty numba cache (the cold compile), then with that cache (a cached sta
 real run); a battle-turn is one turn of one battle. ``--loop`` picks the training loop of the train and
 paper parts (``fused``: the compiled loop of ``paltorch/compiled/loop.py``, one call per timed run;
 ``torchrl``: the TorchRL modules, one step per turn; default: the backend's, ``training.loop=null``);
-their rows carry ``"loop"``.
+their rows carry ``"loop"``. ``dqn`` / ``ppo``: a neural learner's whole training step with the keys
+of ``conf/learner/<name>.yaml``, its rows carrying the update-to-data figures (minibatch size,
+gradient steps per turn, the measured replay ratio); ``--observation`` picks ``env.observation``
+for env (default ``table2``), dqn and ppo (default ``features``).
+
+    python scripts/bench.py --parts env,train,dqn --sizes 600 --threads 2 --observation features
 """
 
 from __future__ import annotations
@@ -42,10 +47,12 @@ from paltorch.arena import Arena, ArenaConfig, Commands  # noqa: E402
 from paltorch.arena.config import BACKENDS  # noqa: E402
 from paltorch.loops import LOOPS, default_loop  # noqa: E402
 
-PARTS = ("arena", "env", "train", "paper", "startup")
+PARTS = ("arena", "env", "train", "paper", "dqn", "ppo", "startup")
 DEFAULT_SIZES_BY_PART = {
-    "arena": (1, 25, 600, 4096), "env": (1, 25, 600), "train": (1, 25, 600), "paper": (24, 600), "startup": (25,),
+    "arena": (1, 25, 600, 4096), "env": (1, 25, 600), "train": (1, 25, 600), "paper": (24, 600), "dqn": (25, 600),
+    "ppo": (25, 600), "startup": (25,),
 }  # fmt: skip
+CONF_LEARNER = Path(__file__).resolve().parents[1] / "conf" / "learner"
 _POOL = 32  # distinct random command sets, cycled (their generation is not timed)
 
 
@@ -150,12 +157,14 @@ def bench_env(
     dtype: str = "float64",
     warmup: int = WARMUP_TURNS,
     backend: str = "torch",
+    observation: str = "table2",
 ) -> list[float]:
     """Battle-turns/s of ``BattleEnv.step_and_maybe_reset`` with uniformly random actions."""
     from paltorch.envs import BattleEnv
     from paltorch.robots.programs import NUM_ACTIONS, ROLES
 
-    env = BattleEnv(num_battles=b, opponent="static", device=device, dtype=dtype, seed=1, backend=backend)
+    env = BattleEnv(num_battles=b, opponent="static", device=device, dtype=dtype, seed=1, backend=backend,
+                    observation=observation)  # fmt: skip
     g = torch.Generator(device=device).manual_seed(0)
     td = env.reset()
 
@@ -297,7 +306,53 @@ def bench_startup(b: int, turns: int, repeats: int, device: str, *args, **kwargs
     return {"cold_s": cold, "cached_s": cached}
 
 
-BENCHES = {"arena": bench_arena, "env": bench_env, "train": bench_train, "paper": bench_paper}
+def learner_keys(name: str) -> dict:
+    """The ``learner.*`` keys of ``conf/learner/<name>.yaml`` (the shipped defaults)."""
+    from omegaconf import OmegaConf
+
+    return OmegaConf.to_container(OmegaConf.load(CONF_LEARNER / f"{name}.yaml"))
+
+
+def bench_neural(
+    b: int, turns: int, repeats: int, device: str, dtype: str = "float64", warmup: int = WARMUP_TURNS,
+    backend: str = "torch", learner: str = "dqn", observation: str = "features", report: dict | None = None,
+) -> list[float]:  # fmt: skip
+    """Battle-turns/s of a neural learner's whole training step (``learner=dqn`` or ``ppo`` with the
+    keys of ``conf/learner``): env + ``PersonalityReward`` + the networks' forward for the choosing
+    agents + replay or rollout + gradient steps, against the static opponent. ``report`` receives
+    the update-to-data figures: minibatch size, gradient steps per turn, and (dqn) the replay ratio
+    measured, transitions drawn per transition stored."""
+    from paltorch.training import build
+
+    keys = learner_keys(learner)
+    env, policy, lrn = build(b, "static", personality={"commander": "FN"}, learner=learner, neural=keys,
+                             gamma=keys["gamma"], epsilon=keys["epsilon"], seed=1, device=device, dtype=dtype,
+                             backend=backend, observation=observation)  # fmt: skip
+    td = env.reset()
+
+    def run(k: int):
+        nonlocal td
+        with torch.no_grad():
+            for _ in range(k):
+                policy(td)
+                out, td = env.step_and_maybe_reset(td)
+                lrn.update(out)
+
+    rates = _timed(run, b, turns, repeats, device, max(warmup, int(keys.get("warmup") or 0)))
+    if report is not None:
+        if learner == "dqn":
+            stored = sum(int(w.counts.sum()) for w in lrn.writers.values())
+            drawn = int(lrn.gradient_steps) * keys["batch_size"] * lrn.agents.groups * len(lrn.writers)
+            report.update(batch_size=keys["batch_size"], gradient_steps_per_turn=keys["updates"] / keys["update_every"],
+                          replay_ratio=round(drawn / max(1, stored), 2))  # fmt: skip
+        else:
+            report.update(rollout_turns=keys["rollout_turns"], epochs=keys["epochs"],
+                          gradient_steps_per_turn=keys["epochs"] / keys["rollout_turns"])  # fmt: skip
+    return rates
+
+
+BENCHES = {"arena": bench_arena, "env": bench_env, "train": bench_train, "paper": bench_paper, "dqn": bench_neural,
+           "ppo": bench_neural}  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -317,6 +372,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument(
         "--loop", default="", help=f"comma list of training loops {LOOPS} for train and paper (default: the backend's)"
     )
+    p.add_argument("--observation", default="", help="comma list of env.observation values for env (default table2), "
+                   "dqn and ppo (default features)")  # fmt: skip
     args = p.parse_args(argv)
     parts = [s for s in args.parts.split(",") if s]
     for part in parts:
@@ -335,6 +392,10 @@ def main(argv: list[str] | None = None) -> int:
     for loop in loops:
         if loop not in LOOPS:
             p.error(f"--loop: unknown training loop {loop!r} (allowed: {', '.join(LOOPS)})")
+    observations = [s for s in args.observation.split(",") if s]
+    for observation in observations:
+        if observation not in ("table2", "features"):
+            p.error(f"--observation: unknown observation {observation!r} (allowed: table2, features)")
     if args.device != "cpu" and "numba" in backends:
         p.error("--backend numba runs on the CPU only (use --backend torch with --device cuda)")
     from paltorch.compiled.threads import set_threads
@@ -358,11 +419,14 @@ def main(argv: list[str] | None = None) -> int:
             continue
         for backend in backends:
             part_loops = (loops or [default_loop(backend)]) if part in ("train", "paper") else [None]
+            part_observations = [None]
+            if part == "env" or part in ("dqn", "ppo"):
+                part_observations = observations or ["table2" if part == "env" else "features"]
             for loop in part_loops:
                 if loop == "fused" and backend != "numba":
                     print(f"skipped: {part} --loop fused on {backend} (the fused loop is numba's)", file=sys.stderr)
                     continue
-                for th in threads:
+                for observation, th in ((o, t) for o in part_observations for t in threads):
                     torch.set_num_threads(th)
                     set_threads(th)
                     for b in sizes or DEFAULT_SIZES_BY_PART[part]:
@@ -371,19 +435,26 @@ def main(argv: list[str] | None = None) -> int:
                             continue
                         turns = max(20, min(args.turns, 200_000 // b)) if b > 600 else args.turns
                         extra = {} if loop is None else {"loop": loop}
+                        if observation is not None:
+                            extra["observation"] = observation
+                        figures: dict = {}
+                        if part in ("dqn", "ppo"):
+                            extra = {**extra, "learner": part, "report": figures}
                         rates = BENCHES[part](b, turns, args.repeats, args.device, args.dtype, args.warmup,
                                               backend=backend, **extra)  # fmt: skip
+                        extra.pop("report", None)
                         rows.append({
                             "part": part, "B": b, "threads": th, "device": args.device, "dtype": args.dtype,
                             "battle_turns_per_s": statistics.median(rates), "turns": turns, "repeats": args.repeats,
-                            "backend": backend, **extra,
+                            "backend": backend, **extra, **figures,
                         })  # fmt: skip
                         if not args.json:
                             r = rows[-1]
-                            tag = backend if loop is None else f"{backend}, {loop}"
+                            tag = ", ".join(str(v) for v in (backend, loop, observation) if v is not None)
+                            more = "".join(f", {k} {v}" for k, v in figures.items())
                             print(
                                 f"{part:6s} B={b:<5d} threads={th} {args.device} {args.dtype} [{tag}]: "
-                                f"{r['battle_turns_per_s']:>12,.0f} battle-turns/s",
+                                f"{r['battle_turns_per_s']:>12,.0f} battle-turns/s{more}",
                                 flush=True,
                             )
     if args.json:

@@ -353,3 +353,11 @@ def test_a_killed_neural_run_resumes_to_the_same_numbers(tmp_path, neural_refere
     run(neural_config(tmp_path, learner, resume=True))
     assert_same(neural_results(tmp_path), neural_results(reference))
     assert ed_curve(tmp_path) == ed_curve(reference)
+
+
+def test_a_neural_run_is_not_exported_to_robocode(neural_reference):
+    """The Java PAL robot plays Q-tables: a neural run's folder is refused in one line."""
+    from paltorch.robocode.export import ExportError, read_case
+
+    with pytest.raises(ExportError, match=r"a neural learner's run \(networks.pt\); the Java PAL robot plays Q-tables"):
+        read_case(neural_reference[1])

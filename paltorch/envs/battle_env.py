@@ -31,6 +31,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
 import torch
 from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Categorical, Composite, Unbounded
@@ -250,8 +251,8 @@ class BattleEnv(EnvBase):
             }
             if report is not None:
                 group["reward"] = self._grouped(torch.where(pal_agent, report.reward[role], 0.0))[..., None]
-            if features is not None:
-                group["features"] = features if role == ROLES[0] else features.clone()
+            if features is not None:  # one tensor for the three roles (read-only)
+                group["features"] = features
             out[role] = TensorDict(group, batch_size=shape, device=dev)
         robots = {k: self._grouped(v) for k, v in self._round_stats.items()}
         robots["energy"], robots["alive"] = self._grouped(s.energy), self._grouped(s.alive)
@@ -344,8 +345,13 @@ class BattleEnv(EnvBase):
         rep, env, st = c.rep, c.env, c.st
         state_index = group(rep.state_index)
         features = None
-        if self.observation == "features":
-            features = self._features(c.perception)
+        if self.observation == "features":  # the compiled twin of robot_features, written into a new array
+            from paltorch.compiled.robots.features import features_of
+
+            buffer = np.empty((b, self.num_robots, num_features(r)), np.float32)  # [B, N, F], no copy after
+            cfg = self.arena_config
+            features_of(c, float(cfg.width), float(cfg.height), buffer)
+            features = torch.from_numpy(buffer).view(b, NUM_TEAMS, r, -1)  # [B, T, R, F]
         out = {}
         for i, role in enumerate(ROLES):
             g = {
@@ -357,8 +363,8 @@ class BattleEnv(EnvBase):
             }
             if step:
                 g["reward"] = group(rep.reward[i])[..., None]
-            if features is not None:
-                g["features"] = features if i == 0 else features.clone()
+            if features is not None:  # one tensor for the three roles (read-only: [B, T, R, F] float32)
+                g["features"] = features
             out[role] = TensorDict(g, batch_size=shape, device=self.device)
         robots = {k: group(getattr(env, k)) for k in ROUND_FIGURES}
         robots["energy"], robots["alive"] = group(st.energy), group(st.alive)

@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from paltorch.outputs import CASE_FILE, QTABLES_FILE, RUN_FILE, read_status
+from paltorch.outputs import CASE_FILE, NETWORKS_FILE, QTABLES_FILE, RUN_FILE, read_status
 from paltorch.pal.personality import loss_factors
 from paltorch.robocode.javac import ROBOCODE_VERSION, compile_sources
 from paltorch.robots.perception import NUM_STATES
@@ -116,6 +116,11 @@ def read_case(run_dir: Path | str, replication: int = 0, case: str | None = None
     else:
         raise ExportError(f"--case {case!r} is not a case of {run_dir} (one of {', '.join(names)})")
     case_dir = dirs[index]
+    if (case_dir / NETWORKS_FILE).is_file():
+        raise ExportError(
+            f"{case_dir}: a neural learner's run ({NETWORKS_FILE}); the Java PAL robot plays Q-tables: export a "
+            "run of learner=tabular"
+        )
     if not (case_dir / QTABLES_FILE).is_file():
         raise ExportError(f"{case_dir}: no {QTABLES_FILE} (is the run finished?)")
     try:

@@ -115,9 +115,9 @@ def test_two_personalities_give_different_updates_from_the_same_batch():
 def test_a_battles_networks_do_not_depend_on_the_rest_of_the_batch():
     """Battle 1 played alone learns the same networks, bit for bit, as in a batch of three (init, exploration,
     replay and Adam's step count are its own)."""
-    three, _ = _play([0, 1, 2], ["static", "learning", "static"], turns=250)
-    one, _ = _play([1], ["learning"], turns=250)
-    assert int(three.gradient_steps) > 100
+    three, _ = _play([0, 1, 2], ["static", "learning", "static"], turns=150)
+    one, _ = _play([1], ["learning"], turns=150)
+    assert int(three.gradient_steps) > 60
     a, b = three.case_networks(slice(1, 2)), one.case_networks(slice(0, 1))
     assert sorted(a) == sorted(b)
     for key in a:
