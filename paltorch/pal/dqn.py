@@ -184,7 +184,7 @@ class DQNLearner(nn.Module):
             self.register_buffer(f"start_action_{role}", torch.zeros(b, t, r, dtype=torch.int64))
             self.register_buffer(f"start_turn_{role}", torch.zeros(b, t, r, dtype=torch.int64))
         self.params = [p for p in self.losses.parameters() if p.requires_grad]
-        self.optimizer = torch.optim.Adam(self.params, lr=float(lr))
+        self.optimizer = torch.optim.Adam(self.params, lr=float(lr), fused=True)  # one fused kernel per parameter
         self.optimizer_state = _eager_adam_state(self.optimizer)  # [per parameter] {step, exp_avg, exp_avg_sq}
         self.register_buffer("calls", torch.zeros((), dtype=torch.int64))  # turns seen
         self.register_buffer("gradient_steps", torch.zeros((), dtype=torch.int64))

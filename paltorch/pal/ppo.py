@@ -152,7 +152,7 @@ class PPOLearner(nn.Module):
             for role in ROLES
         }
         self.params = [p for p in agents.parameters() if p.requires_grad]
-        self.optimizer = torch.optim.Adam(self.params, lr=float(lr))
+        self.optimizer = torch.optim.Adam(self.params, lr=float(lr), fused=True)  # one fused kernel per parameter
         self.optimizer_state = _eager_adam_state(self.optimizer)
         self.rollout: dict[str, list[TensorDict]] = {role: [] for role in ROLES}  # this rollout's decisions
         self.register_buffer("calls", torch.zeros((), dtype=torch.int64))  # turns seen
