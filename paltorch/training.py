@@ -377,8 +377,11 @@ def run(cfg: TrainConfig, warm_clip: bool = False) -> RunResult:
                     remaining = bool(rec.active.any())
                     for i, w in enumerate(writers):
                         sl = batch.battles(i)
+                        done_rounds = int(rec.done_rounds[sl].min())
+                        if hasattr(learner, "rewards") and done_rounds > w.logged_rounds:
+                            w.log_scalars(learner.rewards.take(sl), done_rounds)
                         w.log_rounds(rec.team_ed[sl], rec.decided_turn[sl], rec.winner[sl],
-                                     {r: v[sl] for r, v in rec.actions.items()}, int(rec.done_rounds[sl].min()))  # fmt: skip
+                                     {r: v[sl] for r, v in rec.actions.items()}, done_rounds)  # fmt: skip
                     slowest = int(rec.done_rounds.min())
                     if slowest > bar.n:
                         bar.update(slowest - bar.n)

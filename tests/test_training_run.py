@@ -321,6 +321,11 @@ def test_a_neural_run_writes_its_files_and_repeats_bit_for_bit(tmp_path, neural_
         assert (reference / name).is_file(), name
     assert not (reference / "qtables.pt").exists()
     assert len(ed_curve(reference)) == 6
+    acc = EventAccumulator(str(reference), size_guidance={"scalars": 0})
+    acc.Reload()
+    base, adjusted = (sum(e.value for e in acc.Scalars(f"reward/{k}/commander")) for k in ("base", "adjusted"))
+    assert base != adjusted  # the FN commanders' Eq. 3 bonus, logged beside the base reward it scales
+    assert {"reward/base/driver", "reward/adjusted/gunner"} <= set(acc.Tags()["scalars"])
     state = load_checkpoint(reference)
     assert int(state["tensors"]["learner/_buffers.gradient_steps"]) > 0  # it learned
     assert any(k.startswith("learner/optimizer_state/") for k in state["tensors"])

@@ -111,6 +111,11 @@ class CaseWriter:
                     w.add_scalar(f"actions/{role}/{name}", value, end)
         self.logged_rounds = done
 
+    def log_scalars(self, values: dict[str, float], step: int) -> None:
+        """Scalars by tag at ``step`` (a neural learner's ``reward/base/<role>``, ``reward/adjusted/<role>``)."""
+        for tag, value in values.items():
+            self.writer.add_scalar(tag, value, step)
+
     def log_qtables(self, tables: dict[str, Tensor], step: int) -> None:
         """Heatmaps of the PAL team's Q-tables (mean over replications and robots): ``[S, A]`` per role."""
         import matplotlib

@@ -37,7 +37,7 @@ from torchrl.objectives import DQNLoss, SoftUpdate
 
 from paltorch.arena import rng
 from paltorch.pal.buffers import group_replay_buffer
-from paltorch.pal.networks import GroupLayout, observation_key, role_network
+from paltorch.pal.networks import GroupLayout, RewardLog, observation_key, role_network
 from paltorch.pal.personality import ROLES
 from paltorch.pal.qtable import _LANES, NUM_ACTIONS, greedy_random_ties
 from paltorch.robots.features import num_features
@@ -188,6 +188,7 @@ class DQNLearner(nn.Module):
         self.optimizer_state = _eager_adam_state(self.optimizer)  # [per parameter] {step, exp_avg, exp_avg_sq}
         self.register_buffer("calls", torch.zeros((), dtype=torch.int64))  # turns seen
         self.register_buffer("gradient_steps", torch.zeros((), dtype=torch.int64))
+        self.rewards = RewardLog(b)  # base and adjusted rewards of the completed actions, for TensorBoard
         self.stats = {f"loss/{role}": 0.0 for role in ROLES}  # the last gradient step's losses (TensorBoard)
 
     def _template(self, width: tuple[int, ...], obs_dtype: torch.dtype) -> TensorDict:
@@ -260,6 +261,7 @@ class DQNLearner(nn.Module):
             done = step_td.get(("next", role, "completed"))  # [B, T, R]
             if active is not None:
                 done = done & active[:, None, None]
+            self.rewards.add(role, step_td.get(("next", role)), done)
             if bool(done.any()):
                 self.replay(role).extend(self.transitions(role, step_td, done))
         self.calls += 1

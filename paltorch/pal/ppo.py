@@ -38,7 +38,7 @@ from torchrl.objectives.value import GAE
 
 from paltorch.arena import rng
 from paltorch.pal.dqn import _eager_adam_state
-from paltorch.pal.networks import GroupLayout, observation_key, role_network
+from paltorch.pal.networks import GroupLayout, RewardLog, observation_key, role_network
 from paltorch.pal.personality import ROLES
 from paltorch.pal.qtable import _LANES, NUM_ACTIONS
 from paltorch.robots.features import num_features
@@ -157,6 +157,7 @@ class PPOLearner(nn.Module):
         self.rollout: dict[str, list[TensorDict]] = {role: [] for role in ROLES}  # this rollout's decisions
         self.register_buffer("calls", torch.zeros((), dtype=torch.int64))  # turns seen
         self.register_buffer("gradient_steps", torch.zeros((), dtype=torch.int64))
+        self.rewards = RewardLog(b)  # base and adjusted rewards of the completed actions, for TensorBoard
         self.stats = {f"loss/{role}": 0.0 for role in ROLES}  # the last update's losses
 
     def remember_choices(self, tensordict: TensorDictBase) -> None:
@@ -193,6 +194,7 @@ class PPOLearner(nn.Module):
             done = step_td.get(("next", role, "completed"))  # [B, T, R]
             if active is not None:
                 done = done & active[:, None, None]
+            self.rewards.add(role, step_td.get(("next", role)), done)
             if bool(done.any()):
                 self.rollout[role].append(self.decisions(role, step_td, done))
         self.calls += 1
