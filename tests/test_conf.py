@@ -125,3 +125,19 @@ def test_command_line_checks_pass_good_input():
         check_overrides(["-m", "commander=FN,TS", "case=glob(*)", "+sweep=paper24", "hydra.run.dir=x", "seed=1"], CONF)
         is None
     )
+
+
+def test_the_learner_group_offers_tabular_dqn_and_ppo():
+    """``learner=tabular`` is ``learner=default``; the neural learners validate with their own keys only, and
+    name their run folders after themselves."""
+    from paltorch.config import LEARNER_KEYS, validate
+    from tests.test_agent_models import typed
+
+    assert typed("learner=tabular").learner == typed("learner=default").learner
+    for name in ("dqn", "ppo"):
+        cfg = validate(typed(f"learner={name}"))
+        own = cfg.learner.own_keys()
+        assert set(own) == {"name", "gamma", "reward_adjustment", *LEARNER_KEYS[name]}
+        assert all(v is not None for v in own.values())
+        assert cfg.run_name.endswith(f"-{name}")
+    assert typed("learner=dqn", "env.observation=features").run_name.endswith("-dqn-features")

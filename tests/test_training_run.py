@@ -314,9 +314,10 @@ def neural_reference(request, tmp_path_factory) -> tuple[str, Path]:
     return request.param, out
 
 
-def test_a_neural_run_writes_its_files_and_repeats_bit_for_bit(tmp_path, neural_reference):
-    """metrics.npz, networks.pt (no Q-tables), TensorBoard curves and a checkpoint; the same seed, the same bits."""
-    learner, reference = neural_reference
+def test_a_neural_run_writes_its_files(neural_reference):
+    """metrics.npz, networks.pt (no Q-tables), TensorBoard curves (the base and adjusted rewards among them)
+    and a checkpoint holding the networks' optimiser."""
+    _, reference = neural_reference
     for name in ("metrics.npz", "networks.pt", "case.json", "checkpoint.pt"):
         assert (reference / name).is_file(), name
     assert not (reference / "qtables.pt").exists()
@@ -329,6 +330,12 @@ def test_a_neural_run_writes_its_files_and_repeats_bit_for_bit(tmp_path, neural_
     state = load_checkpoint(reference)
     assert int(state["tensors"]["learner/_buffers.gradient_steps"]) > 0  # it learned
     assert any(k.startswith("learner/optimizer_state/") for k in state["tensors"])
+
+
+@pytest.mark.slow
+def test_a_neural_run_repeats_bit_for_bit(tmp_path, neural_reference):
+    """The same seed and config: the same metrics.npz and networks, bit for bit."""
+    learner, reference = neural_reference
     run(neural_config(tmp_path, learner))
     assert_same(neural_results(tmp_path), neural_results(reference))
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 import torch
 
 from paltorch.learning import build
@@ -74,6 +75,7 @@ def test_two_personalities_give_different_updates_from_the_same_batch():
     assert not torch.equal(grads["FN"], grads["none"])
 
 
+@pytest.mark.slow  # two runs of 120 turns (3 s)
 def test_a_battles_networks_do_not_depend_on_the_rest_of_the_batch():
     """Battle 1 alone and in a batch of three: the same networks but for float32 rounding (a rollout is padded
     to the batch's longest sequence, so the batched matrix products sum the same terms over more zero rows,
