@@ -193,6 +193,19 @@ def test_fused_loop_interrupted_then_resumed_equals_uninterrupted(tmp_path, refe
     assert ed_curve(tmp_path) == ed_curve(reference)
 
 
+def _kill_after_two_rounds(code: str, run_dir: Path) -> None:
+    """Runs ``python -c code`` and SIGKILLs it once its run in ``run_dir`` reports two rounds done."""
+    proc = subprocess.Popen([sys.executable, "-c", code])
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        status = read_status(run_dir)
+        if status and status.get("rounds_done_min", 0) >= 2:
+            break
+        time.sleep(0.02)
+    proc.kill()
+    proc.wait()
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("loop", ["torchrl", "fused"])
 def test_killed_run_resumes_from_its_last_checkpoint(tmp_path, reference, loop):
@@ -204,15 +217,7 @@ def test_killed_run_resumes_from_its_last_checkpoint(tmp_path, reference, loop):
         f"run(config(pathlib.Path({str(tmp_path)!r}), opponent={{'name': 'learning'}}, commander={{'name': 'FN'}}, "
         f"logger={{'checkpoint_minutes': 0.0005}}, training={{'loop': {loop!r}}}))"
     )
-    proc = subprocess.Popen([sys.executable, "-c", code])
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and proc.poll() is None:
-        status = read_status(tmp_path)
-        if status and status.get("rounds_done_min", 0) >= 2:
-            break
-        time.sleep(0.02)
-    proc.kill()
-    proc.wait()
+    _kill_after_two_rounds(code, tmp_path)
     assert read_status(tmp_path)["status"] == "running"
     assert not (tmp_path / "metrics.npz").exists() and not (tmp_path / "case.json").exists()
     assert load_checkpoint(tmp_path)["tensors"]["recorder/done_rounds"].min() >= 1
@@ -351,15 +356,7 @@ def test_a_killed_neural_run_resumes_to_the_same_numbers(tmp_path, neural_refere
         "from paltorch.training import run; "
         f"run(neural_config(pathlib.Path({str(tmp_path)!r}), {learner!r}, logger={{'checkpoint_minutes': 0.0005}}))"
     )
-    proc = subprocess.Popen([sys.executable, "-c", code])
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and proc.poll() is None:
-        status = read_status(tmp_path)
-        if status and status.get("rounds_done_min", 0) >= 2:
-            break
-        time.sleep(0.02)
-    proc.kill()
-    proc.wait()
+    _kill_after_two_rounds(code, tmp_path)
     assert read_status(tmp_path)["status"] == "running"
     assert not (tmp_path / "metrics.npz").exists()
     run(neural_config(tmp_path, learner, resume=True))

@@ -37,7 +37,8 @@ from torchrl.objectives import DQNLoss, SoftUpdate
 
 from paltorch.arena import rng
 from paltorch.pal.buffers import group_replay_buffer
-from paltorch.pal.networks import GroupLayout, RewardLog, observation_key, role_network
+from paltorch.pal.networks import GroupLayout, observation_key, role_network
+from paltorch.pal.neural import NeuralLearner
 from paltorch.pal.personality import ROLES
 from paltorch.pal.qtable import _LANES, NUM_ACTIONS, greedy_random_ties
 from paltorch.robots.features import num_features
@@ -127,7 +128,7 @@ class NeuralEpsilonGreedyPolicy(TensorDictModuleBase):
         return tensordict
 
 
-class DQNLearner(nn.Module):
+class DQNLearner(NeuralLearner):
     """Replay, gradient steps and target updates of the three roles' ``NeuralAgents``.
 
     ``update(step_td, active)`` has ``TabularQLearner.update``'s contract: it remembers the choices
@@ -183,13 +184,7 @@ class DQNLearner(nn.Module):
             self.register_buffer(f"start_obs_{role}", torch.zeros(b, t, r, *width, dtype=obs_dtype))
             self.register_buffer(f"start_action_{role}", torch.zeros(b, t, r, dtype=torch.int64))
             self.register_buffer(f"start_turn_{role}", torch.zeros(b, t, r, dtype=torch.int64))
-        self.params = [p for p in self.losses.parameters() if p.requires_grad]
-        self.optimizer = torch.optim.Adam(self.params, lr=float(lr), fused=True)  # one fused kernel per parameter
-        self.optimizer_state = _eager_adam_state(self.optimizer)  # [per parameter] {step, exp_avg, exp_avg_sq}
-        self.register_buffer("calls", torch.zeros((), dtype=torch.int64))  # turns seen
-        self.register_buffer("gradient_steps", torch.zeros((), dtype=torch.int64))
-        self.rewards = RewardLog(b)  # base and adjusted rewards of the completed actions, for TensorBoard
-        self.stats = {f"loss/{role}": 0.0 for role in ROLES}  # the last gradient step's losses (TensorBoard)
+        self._setup(agents, lr)
 
     def _template(self, width: tuple[int, ...], obs_dtype: torch.dtype) -> TensorDict:
         """One transition with every entry the replay memory stores."""
@@ -257,13 +252,8 @@ class DQNLearner(nn.Module):
         ``update_every`` turns after the first ``warmup``; ``active [B]``: the battles that still
         learn (None: all)."""
         self.remember_choices(step_td)
-        for role in ROLES:
-            done = step_td.get(("next", role, "completed"))  # [B, T, R]
-            if active is not None:
-                done = done & active[:, None, None]
-            self.rewards.add(role, step_td.get(("next", role)), done)
-            if bool(done.any()):
-                self.replay(role).extend(self.transitions(role, step_td, done))
+        for role, done in self.completed(step_td, active):
+            self.replay(role).extend(self.transitions(role, step_td, done))
         self.calls += 1
         calls = int(self.calls)
         if calls >= self.warmup and calls % self.update_every == 0:
@@ -297,33 +287,6 @@ class DQNLearner(nn.Module):
         self.optimizer.zero_grad(set_to_none=False)
         if total is not None:
             total.backward()
-        frozen = None if active is None or bool(active.all()) else ~active[battle]  # [G] networks to keep as they are
-        kept = None if frozen is None else [(t, t[frozen].clone()) for t in self._group_tensors()]
-        self.optimizer.step()
-        if kept is not None:
-            for t, old in kept:
-                t[frozen] = old
+        self.adam_step(active)
         for role in ROLES:
             self.target_updates[role].step()
-        self.gradient_steps += 1
-
-    def _group_tensors(self) -> list[Tensor]:
-        """Every tensor with one row per network: the parameters and their Adam moments (``[G, ...]``)."""
-        out = [p.data for p in self.params]
-        for state in self.optimizer_state:
-            out += [state["exp_avg"], state["exp_avg_sq"]]
-        return out
-
-
-def _eager_adam_state(optimizer: torch.optim.Adam) -> list[dict[str, Tensor]]:
-    """Adam's per-parameter state, created now as Adam would at its first step (zeros, step 0), so
-    that a checkpoint can be loaded into a fresh learner in place (``paltorch.state``)."""
-    out = []
-    for group in optimizer.param_groups:
-        for p in group["params"]:
-            state = optimizer.state[p]
-            state["step"] = torch.tensor(0.0, dtype=torch.float32)
-            state["exp_avg"] = torch.zeros_like(p, memory_format=torch.preserve_format)
-            state["exp_avg_sq"] = torch.zeros_like(p, memory_format=torch.preserve_format)
-            out.append(state)
-    return out

@@ -21,7 +21,6 @@ import torch
 from torch import Tensor, nn
 
 from paltorch.arena import rng
-from paltorch.pal.personality import ROLES
 from paltorch.robots.features import num_features
 from paltorch.robots.perception import NUM_STATES
 
@@ -178,39 +177,3 @@ def role_network(observation: str, robots_per_team: int, hidden: Sequence[int], 
     ids = torch.as_tensor(battle_ids, dtype=torch.int64)
     net = GroupedMLP(layout.groups_per_battle, [width, *hidden, outputs], seeds, ids, stream=stream, rows=layout.rows)
     return nn.Sequential(ObservationInput(observation), net)
-
-
-class RewardLog(nn.Module):
-    """Per battle and role, the sums of the Eq. 2 base rewards and of the Eq. 3 adjusted rewards of
-    team 0's completed actions since the last ``take`` (TensorBoard's ``reward/base/<role>`` and
-    ``reward/adjusted/<role>``: a personality's bonus, seen beside the reward it scales)."""
-
-    def __init__(self, num_battles: int) -> None:
-        super().__init__()
-        for role in ROLES:
-            for name in ("base", "adjusted", "count"):
-                self.register_buffer(f"{name}_{role}", torch.zeros(num_battles, dtype=torch.float64))  # [B]
-
-    def add(self, role: str, group_td, done: Tensor) -> None:
-        """Adds the rewards of team 0's agents whose action completed (``done [B, T, R]``)."""
-        team0 = done[:, 0].to(torch.float64)  # [B, R]
-        base = group_td.get("reward_base", group_td.get("reward"))[:, 0, :, 0].to(torch.float64)  # [B, R]
-        adjusted = group_td.get("reward")[:, 0, :, 0].to(torch.float64)
-        getattr(self, f"base_{role}").add_((base * team0).sum(-1))
-        getattr(self, f"adjusted_{role}").add_((adjusted * team0).sum(-1))
-        getattr(self, f"count_{role}").add_(team0.sum(-1))
-
-    def take(self, battles: slice) -> dict[str, float]:
-        """``reward/base/<role>`` and ``reward/adjusted/<role>``: mean reward of a completed action of
-        the battles ``battles`` since the last call (roles without one are left out); then resets them."""
-        out = {}
-        for role in ROLES:
-            count = getattr(self, f"count_{role}")[battles]
-            n = float(count.sum())
-            for name in ("base", "adjusted"):
-                sums = getattr(self, f"{name}_{role}")[battles]
-                if n > 0:
-                    out[f"reward/{name}/{role}"] = float(sums.sum()) / n
-                sums.zero_()
-            count.zero_()
-        return out

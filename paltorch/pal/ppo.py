@@ -37,8 +37,8 @@ from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
 from paltorch.arena import rng
-from paltorch.pal.dqn import _eager_adam_state
-from paltorch.pal.networks import GroupLayout, RewardLog, observation_key, role_network
+from paltorch.pal.networks import GroupLayout, observation_key, role_network
+from paltorch.pal.neural import NeuralLearner
 from paltorch.pal.personality import ROLES
 from paltorch.pal.qtable import _LANES, NUM_ACTIONS
 from paltorch.robots.features import num_features
@@ -116,7 +116,7 @@ class NeuralSamplingPolicy(TensorDictModuleBase):
         return tensordict
 
 
-class PPOLearner(nn.Module):
+class PPOLearner(NeuralLearner):
     """Rollouts of decisions, GAE and ``ClipPPOLoss`` updates of the three roles (module docstring).
 
     ``update(step_td, active)`` has ``TabularQLearner.update``'s contract.
@@ -151,14 +151,8 @@ class PPOLearner(nn.Module):
             role: GAE(gamma=self.gamma, lmbda=gae_lambda, value_network=agents.critics[role], time_dim=-1)
             for role in ROLES
         }
-        self.params = [p for p in agents.parameters() if p.requires_grad]
-        self.optimizer = torch.optim.Adam(self.params, lr=float(lr), fused=True)  # one fused kernel per parameter
-        self.optimizer_state = _eager_adam_state(self.optimizer)
+        self._setup(agents, lr)
         self.rollout: dict[str, list[TensorDict]] = {role: [] for role in ROLES}  # this rollout's decisions
-        self.register_buffer("calls", torch.zeros((), dtype=torch.int64))  # turns seen
-        self.register_buffer("gradient_steps", torch.zeros((), dtype=torch.int64))
-        self.rewards = RewardLog(b)  # base and adjusted rewards of the completed actions, for TensorBoard
-        self.stats = {f"loss/{role}": 0.0 for role in ROLES}  # the last update's losses
 
     def remember_choices(self, tensordict: TensorDictBase) -> None:
         """Stores (observation, action, log probability) where ``(role, "mask")`` is True at time t."""
@@ -190,13 +184,8 @@ class PPOLearner(nn.Module):
         """Remembers the choices at t, keeps the decisions completed at t + 1, and learns at the end of
         each rollout; ``active [B]``: the battles that still learn (None: all)."""
         self.remember_choices(step_td)
-        for role in ROLES:
-            done = step_td.get(("next", role, "completed"))  # [B, T, R]
-            if active is not None:
-                done = done & active[:, None, None]
-            self.rewards.add(role, step_td.get(("next", role)), done)
-            if bool(done.any()):
-                self.rollout[role].append(self.decisions(role, step_td, done))
+        for role, done in self.completed(step_td, active):
+            self.rollout[role].append(self.decisions(role, step_td, done))
         self.calls += 1
         if int(self.calls) % self.rollout_turns == 0:
             with torch.enable_grad():
@@ -247,7 +236,6 @@ class PPOLearner(nn.Module):
         self.rollout = {role: [] for role in ROLES}
         if not data:
             return
-        frozen = None if active is None or bool(active.all()) else ~active[battle]  # [G]
         for _ in range(self.epochs):
             total = None
             for role, seq in data.items():
@@ -257,12 +245,7 @@ class PPOLearner(nn.Module):
                 total = loss if total is None else total + loss
             self.optimizer.zero_grad(set_to_none=False)
             total.backward()
-            kept = None if frozen is None else [(p, p[frozen].clone()) for p in self._group_tensors()]
-            self.optimizer.step()
-            if kept is not None:
-                for p, old in kept:
-                    p[frozen] = old
-            self.gradient_steps += 1
+            self.adam_step(active)
 
     def extra_state(self) -> dict:
         """The decisions of the rollout under way, as plain data for the run's checkpoint (their
@@ -275,12 +258,6 @@ class PPOLearner(nn.Module):
         for role, data in state.items():
             td = TensorDict(data)
             self.rollout[role] = [td.auto_batch_size_(batch_dims=1)]
-
-    def _group_tensors(self) -> list[Tensor]:
-        out = [p.data for p in self.params]
-        for state in self.optimizer_state:
-            out += [state["exp_avg"], state["exp_avg_sq"]]
-        return out
 
     def case_networks(self, battles: slice) -> dict[str, Tensor]:
         """``role/actor/...`` and ``role/critic/...`` -> ``[networks of these battles, ...]`` parameters."""
