@@ -142,13 +142,14 @@ class DQNLearner(NeuralLearner):
         agents: the networks (shared with the policy). gamma: discount in [0, 1]. lr: Adam's step.
         batch_size: transitions per network and gradient step. buffer_size: transitions each
             network's ring holds. update_every: turns between updates. updates: gradient steps per
-            update. warmup: turns played before the first update (the replay rings fill meanwhile). tau: the target network's
-            soft-update rate (SoftUpdate's ``tau``). discount: ``action`` or ``turn`` (see the
-            module docstring). double_dqn: DQNLoss's double DQN target. seed, battle_ids: streams.
+            update. warmup: turns played before the first update (the replay rings fill meanwhile).
+            tau: the target network's soft-update rate (SoftUpdate's ``tau``). discount: ``action``
+            or ``turn`` (see the module docstring). double_dqn: DQNLoss's double DQN target. seed,
+            battle_ids: streams. The defaults are ``conf/learner/dqn.yaml``'s.
     """
 
     def __init__(self, agents: NeuralAgents, gamma: float = 0.9, lr: float = 1e-3, batch_size: int = 32,
-                 buffer_size: int = 2000, update_every: int = 4, updates: int = 1, warmup: int = 64,
+                 buffer_size: int = 1000, update_every: int = 4, updates: int = 1, warmup: int = 200,
                  tau: float = 0.01, discount: str = "action", double_dqn: bool = False, seed: int = 0,
                  battle_ids: Tensor | None = None) -> None:  # fmt: skip
         super().__init__()

@@ -128,7 +128,7 @@ class PPOLearner(NeuralLearner):
             weight. critic_coef: the critic loss's weight.
     """
 
-    def __init__(self, agents: NeuralActorCritic, gamma: float = 0.9, lr: float = 3e-4, rollout_turns: int = 256,
+    def __init__(self, agents: NeuralActorCritic, gamma: float = 0.9, lr: float = 3e-4, rollout_turns: int = 128,
                  epochs: int = 4, clip_epsilon: float = 0.2, gae_lambda: float = 0.95, entropy_coef: float = 0.01,
                  critic_coef: float = 0.5) -> None:  # fmt: skip
         super().__init__()
