@@ -210,3 +210,17 @@ def test_both_training_loops_give_the_same_numbers(tmp_path, experiment):
         qa, qb = torch.load(folder / "qtables.pt"), torch.load(torchrl[name] / "qtables.pt")
         assert all(torch.equal(qa[k], qb[k]) for k in qa), name
         assert _ed_curve(folder) == _ed_curve(torchrl[name]), name
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("learner", ["dqn", "ppo"])
+def test_a_neural_learner_runs_from_the_command_line(tmp_path, learner):
+    """``scripts/train.py learner=<dqn|ppo> debug=fast``: metrics, TensorBoard events, a checkpoint and the
+    networks; the end-of-run commands leave out the replay (it plays Q-tables)."""
+    out = sh([*TRAIN, f"learner={learner}", "debug=fast", f"hydra.run.dir={tmp_path}"])
+    assert out.returncode == 0, out.stderr[-3000:]
+    for name in ("metrics.npz", "checkpoint.pt", "networks.pt", "case.json", "run.json"):
+        assert (tmp_path / name).is_file(), name
+    assert list(tmp_path.glob("events.out.tfevents.*"))
+    assert json.loads((tmp_path / "case.json").read_text())["learner"]["name"] == learner
+    assert f"tensorboard --logdir {tmp_path}" in out.stdout and "scripts/replay.py" not in out.stdout
