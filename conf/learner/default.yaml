@@ -1,4 +1,4 @@
-# Eq. 1 tabular Q-learning, one table per agent (DESIGN §3.6); learner=dqn: deep Q-networks (conf/learner/dqn.yaml).
+# Eq. 1 tabular Q-learning, one table per agent (docs/guide.md, the [A] assumptions); learner=dqn: deep Q-networks (conf/learner/dqn.yaml).
 name: tabular             # the learner: tabular (this file), dqn or ppo
 alpha: 0.1                # [A] learning rate, in [0, 1] (0: no learning)
 gamma: 0.9                # [A] discount factor, in [0, 1]

@@ -11,7 +11,7 @@ quantities a Robocode ``TeamRobot`` reads through its own API at that turn, and 
 - its radar tracks of every other robot (``ScannedRobotEvent``: position relative to its own,
   distance, energy, heading, velocity, and the age of the scan), dropped when that robot dies
   (``RobotDeathEvent``, which Robocode sends to every robot);
-- its teammates' last messages (``MessageEvent``, DESIGN [A] comms): the target each teammate
+- its teammates' last messages (``MessageEvent``; ``docs/guide.md``, the [A] comms keys): the target each teammate
   named, the attacker named in the last cry for help, and their ages.
 
 Each part comes from ``Perception`` (the robot's own knowledge, observer ``i``) or from the
