@@ -26,6 +26,8 @@ from paltorch.compiled.arena import step as arena_step
 from paltorch.compiled.arena.jit import jit_inline, jit_nogil, over_battles
 from paltorch.compiled.robots import programs as pal_programs
 from paltorch.compiled.robots import sample_team
+from paltorch.compiled.robots.features import features_of
+from paltorch.robots.features import num_features
 from paltorch.robots.perception import Perception
 
 NUM_ROLES = 3
@@ -240,6 +242,14 @@ class CompiledBattles:
         mask = self._all if mask is None else np.ascontiguousarray(mask, dtype=np.bool_)
         over_battles(_reset_range, self.st.x.shape[0], self.st, self._positions, self.pal, self.per, self.sam,
                      self.nxt, self.rep, self.tac, self.env, mask)  # fmt: skip
+
+    def features(self, width: float, height: float) -> np.ndarray:
+        """``[B, N, F]`` float32 feature vectors of the robots after the last turn
+        (``paltorch.robots.features``), in a new array (the env hands it out without a copy)."""
+        b, n = self.st.x.shape
+        out = np.empty((b, n, num_features(n // 2)), np.float32)
+        features_of(self, float(width), float(height), out)
+        return out
 
     def step(self) -> None:
         """One turn of every battle with the actions in ``env.actions`` (read where ``env.choosing``)."""

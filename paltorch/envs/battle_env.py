@@ -31,7 +31,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import numpy as np
 import torch
 from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Categorical, Composite, Unbounded
@@ -345,13 +344,9 @@ class BattleEnv(EnvBase):
         rep, env, st = c.rep, c.env, c.st
         state_index = group(rep.state_index)
         features = None
-        if self.observation == "features":  # the compiled twin of robot_features, written into a new array
-            from paltorch.compiled.robots.features import features_of
-
-            buffer = np.empty((b, self.num_robots, num_features(r)), np.float32)  # [B, N, F], no copy after
+        if self.observation == "features":  # [B, T, R, F] from the compiled twin of robot_features
             cfg = self.arena_config
-            features_of(c, float(cfg.width), float(cfg.height), buffer)
-            features = torch.from_numpy(buffer).view(b, NUM_TEAMS, r, -1)  # [B, T, R, F]
+            features = torch.from_numpy(c.features(cfg.width, cfg.height)).view(b, NUM_TEAMS, r, -1)
         out = {}
         for i, role in enumerate(ROLES):
             g = {
