@@ -1,8 +1,8 @@
-"""Replays rounds with trained Q-tables and draws them: what ``scripts/replay.py`` and the
+"""Replays rounds with trained Q-tables or networks and draws them: what ``scripts/replay.py`` and the
 TensorBoard clip at the end of training (``logger.battle_clip``) show.
 
 ``replay_env`` builds a small env of the cases to show (one battle each) with the tables loaded
-into its policy; ``play_round`` plays one round in every battle without learning and returns each
+(or a neural learner's networks) into its policy; ``play_round`` plays one round in every battle without learning and returns each
 battle's frames (``paltorch.render.draw_frame``). The replay runs on the CPU and never touches the
 training run's env, policy or learner, so it cannot change any result.
 """
@@ -20,8 +20,10 @@ from torchrl.envs import TransformedEnv
 
 from paltorch.config import CaseSettings
 from paltorch.learning import build
-from paltorch.outputs import CASE_FILE, QTABLES_FILE
+from paltorch.outputs import CASE_FILE, NETWORKS_FILE, QTABLES_FILE
+from paltorch.pal.dqn import NeuralEpsilonGreedyPolicy
 from paltorch.pal.personality import ROLES
+from paltorch.pal.ppo import NeuralSamplingPolicy
 from paltorch.pal.qtable import EpsilonGreedyPolicy
 from paltorch.render import draw_frame
 from paltorch.robots.tactics import Tactics
@@ -36,23 +38,34 @@ def replay_env(
     tactics: dict,
     seed: int = 0,
     epsilon: float = 0.0,
-) -> tuple[TransformedEnv, EpsilonGreedyPolicy]:
-    """A CPU env of ``len(opponents)`` battles whose policy acts with ``tables`` (epsilon-greedy).
+    learner: dict | None = None,
+    observation: str = "table2",
+) -> tuple[TransformedEnv, EpsilonGreedyPolicy | NeuralEpsilonGreedyPolicy | NeuralSamplingPolicy]:
+    """A CPU env of ``len(opponents)`` battles whose policy acts with trained ``tables``.
 
     Args:
         opponents: the opponent kind of each battle. personalities: role -> team 0's personality
-            per battle. tables: role -> ``[B, T, R, S, A]`` Q-tables (copied; any device).
+            per battle. tables: the tabular learner's role -> ``[B, T, R, S, A]`` Q-tables, or a
+            neural learner's parameters in ``networks.pt``'s form for these ``B`` battles
+            (``replication_networks``); copied, any device.
         battle_ids: ``[B]`` battle ids (the random streams of the spawn and of the policy).
         arena: the ``ArenaSettings`` fields as a mapping (``case.json``'s ``arena``); its
             ``device`` is ignored. tactics: the ``Tactics`` fields as a mapping.
-        seed: stream seed. epsilon: exploration rate (0 = greedy).
+        seed: stream seed. epsilon: exploration rate (0 = greedy; ``ppo`` samples its policy).
+        learner: ``case.json``'s ``learner`` entry (None: the tabular learner).
+        observation: ``case.json``'s ``env.observation`` (what a neural learner's networks read).
     """
     kwargs = {k: v for k, v in arena.items() if k != "device"}
-    env, policy, _ = build(
+    name = "tabular" if learner is None else learner.get("name", "tabular")
+    neural = None if name == "tabular" else {**learner, "epsilon_start": epsilon}
+    env, policy, trained = build(
         len(opponents), list(opponents), {r: list(v) for r, v in personalities.items()}, epsilon=epsilon, seed=seed,
         tactics=Tactics(**tactics), battle_ids=torch.as_tensor(battle_ids, dtype=torch.int64), device="cpu",
-        **kwargs,
+        learner=name, neural=neural, observation=observation, **kwargs,
     )  # fmt: skip
+    if neural is not None:
+        trained.load_networks(tables)
+        return env, policy
     for role in ROLES:
         target = policy.tables.tables[role]
         source = tables[role].detach().to(device=target.device, dtype=target.dtype)
@@ -60,6 +73,19 @@ def replay_env(
             raise ValueError(f"tables[{role!r}] must have shape {tuple(target.shape)}, got {tuple(source.shape)}")
         target.data.copy_(source)
     return env, policy
+
+
+def replication_networks(networks: dict[str, Tensor], replications: int, i: int) -> dict[str, Tensor]:
+    """The networks of replication ``i`` of a case's ``networks.pt`` (every parameter holds the same
+    number of networks per replication, replication-major)."""
+    out = {}
+    for key, value in networks.items():
+        per, left = divmod(value.shape[0], replications)
+        if left or not 0 <= i < replications:
+            raise ValueError(f"networks[{key!r}]: {value.shape[0]} networks do not split into {replications} "
+                             f"replications, or replication {i} is not one of them")  # fmt: skip
+        out[key] = value[i * per : (i + 1) * per]
+    return out
 
 
 @torch.no_grad()
@@ -117,14 +143,19 @@ def play_round(
 def case_folders(run_dir: Path) -> dict[str, Path]:
     """The finished cases of a run folder: ``{case name: folder}`` (the folder itself for one case)."""
     run_dir = Path(run_dir)
-    if (run_dir / CASE_FILE).is_file() and (run_dir / QTABLES_FILE).is_file():
+    if _is_case(run_dir):
         return {_case_name(run_dir): run_dir}
     found = {}
     if run_dir.is_dir():
         for sub in sorted(p for p in run_dir.iterdir() if p.is_dir()):
-            if (sub / CASE_FILE).is_file() and (sub / QTABLES_FILE).is_file():
+            if _is_case(sub):
                 found[_case_name(sub)] = sub
     return found
+
+
+def _is_case(folder: Path) -> bool:
+    """A finished case: ``case.json`` with the tabular learner's tables or a neural learner's networks."""
+    return (folder / CASE_FILE).is_file() and ((folder / QTABLES_FILE).is_file() or (folder / NETWORKS_FILE).is_file())
 
 
 def _case_name(folder: Path) -> str:
@@ -149,17 +180,20 @@ def battle_clips(
     max_turns: int = CLIP_TURNS,
     every: int = CLIP_EVERY,
     size: int = CLIP_WIDTH,
+    learner: dict | None = None,
+    observation: str = "table2",
 ) -> list[list[np.ndarray]]:
-    """One greedy round per case with its final tables, drawn small: the frames of each case.
+    """One greedy round per case with its final tables or networks, drawn small: the frames of each case.
 
     Args:
         cases: the cases, one battle each. tables: role -> ``[len(cases), T, R, S, A]`` (each
-            case's tables of the replication shown). battle_ids: ``[len(cases)]`` their battle ids.
+            case's tables of the replication shown), or a neural learner's networks of those
+            battles (``replay_env``). battle_ids: ``[len(cases)]`` their battle ids.
         arena, tactics: the ``ArenaSettings`` and ``Tactics`` fields. seed: stream seed.
-        max_turns, every, size: as in ``play_round``.
+        max_turns, every, size: as in ``play_round``. learner, observation: as in ``replay_env``.
     """
     env, policy = replay_env(
         [c.opponent for c in cases], {r: [getattr(c, r) for c in cases] for r in ROLES}, tables, battle_ids,
-        arena, tactics, seed=seed, epsilon=0.0,
+        arena, tactics, seed=seed, epsilon=0.0, learner=learner, observation=observation,
     )  # fmt: skip
     return play_round(env, policy, max_turns=max_turns, every=every, size=size, titles=[c.name for c in cases])

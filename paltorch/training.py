@@ -419,13 +419,18 @@ def _finish(run_dir, batch, rec, learner, writers, cfg, turns, seconds, resumed)
     """Writes every case's result files and its last TensorBoard entries."""
     e = cfg.experiment
     clips = None
-    tabular = isinstance(learner, TabularQLearner)  # a neural learner has networks, not tables (no heatmaps, no clip yet)
-    if writers and cfg.logger.battle_clip and tabular:  # one short greedy round per case, replication 0, as one batch
-        first = [batch.battles(i).start for i in range(len(batch.cases))]
-        tables = {role: learner.tables.tables[role][first].detach() for role in ROLES}
-        arena, tactics = dataclasses.asdict(cfg.arena), dataclasses.asdict(cfg.tactics)
-        clips = battle_clips(batch.cases, tables, batch.battle_ids()[first], arena, tactics, cfg.seed)
+    tabular = isinstance(learner, TabularQLearner)  # a neural learner has networks, not tables (no heatmaps)
     learner_keys = cfg.learner.own_keys()
+    if writers and cfg.logger.battle_clip:  # one short greedy round per case, replication 0, as one batch
+        first = [batch.battles(i).start for i in range(len(batch.cases))]
+        if tabular:
+            tables = {role: learner.tables.tables[role][first].detach() for role in ROLES}
+        else:  # replication 0's networks of every case, battle-major as the clip's env wants them
+            parts = [learner.case_networks(slice(b, b + 1)) for b in first]
+            tables = {key: torch.cat([p[key] for p in parts]) for key in parts[0]}
+        arena, tactics = dataclasses.asdict(cfg.arena), dataclasses.asdict(cfg.tactics)
+        clips = battle_clips(batch.cases, tables, batch.battle_ids()[first], arena, tactics, cfg.seed,
+                             learner=None if tabular else learner_keys, observation=cfg.env.observation)  # fmt: skip
     for i, case in enumerate(batch.cases):
         sl = batch.battles(i)
         qtables = {role: learner.tables.tables[role][sl].detach() for role in ROLES} if tabular else None

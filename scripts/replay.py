@@ -1,12 +1,13 @@
 #!/usr/bin/env python
-"""Draw one round played with a finished run's final Q-tables, as an animated GIF.
+"""Draw one round played with a finished run's final Q-tables or networks, as an animated GIF.
 
     python scripts/replay.py RUN_DIR [--case NAME] [--replication I] [--seed S] [--out PATH]
                              [--max-turns T] [--epsilon E] [--every K] [--size PX] [--fps F]
 
 RUN_DIR is a finished run folder of ``scripts/train.py``: one case (``case.json`` and
-``qtables.pt`` in it) or an experiment (one such folder per case; choose one with ``--case``). The
-round is played by both teams with the tables of replication I (greedy unless ``--epsilon``), in
+``qtables.pt``, or a neural learner's ``networks.pt``, in it) or an experiment (one such folder per
+case; choose one with ``--case``). The round is played by both teams with the tables or networks of
+replication I (greedy unless ``--epsilon``; ``learner=ppo`` samples its policy), in
 battle I's random streams (``--seed`` defaults to the run's), so it starts as that replication's
 first round did. The GIF goes to ``--out`` (default ``replay.gif`` in the case folder; a ``.mp4``
 name needs the optional package imageio-ffmpeg; a ``.png`` name saves only the last frame, e.g.
@@ -28,10 +29,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from paltorch.arena.config import BACKENDS  # noqa: E402
 from paltorch.cases import case_battle_ids, case_from_info  # noqa: E402
 from paltorch.compiled.threads import set_threads  # noqa: E402
-from paltorch.outputs import CASE_FILE, QTABLES_FILE  # noqa: E402
+from paltorch.outputs import CASE_FILE, NETWORKS_FILE, QTABLES_FILE  # noqa: E402
 from paltorch.pal.personality import ROLES  # noqa: E402
 from paltorch.render import frames_to_gif, frames_to_mp4, mp4_available  # noqa: E402
-from paltorch.replay import case_folders, play_round, replay_env  # noqa: E402
+from paltorch.replay import case_folders, play_round, replay_env, replication_networks  # noqa: E402
 
 DEFAULT_MAX_TURNS = 1000
 
@@ -83,7 +84,7 @@ def load_case(args: argparse.Namespace) -> tuple[Path, dict, dict[str, torch.Ten
     if not cases:
         raise UsageError(
             f"RUN_DIR {str(run_dir)!r} is not a finished paltorch run folder "
-            f"(no {CASE_FILE} with {QTABLES_FILE} in it or in a case folder below it)"
+            f"(no {CASE_FILE} with {QTABLES_FILE} or {NETWORKS_FILE} in it or in a case folder below it)"
         )
     if args.case is None:
         if len(cases) > 1:
@@ -94,10 +95,13 @@ def load_case(args: argparse.Namespace) -> tuple[Path, dict, dict[str, torch.Ten
     folder = cases[args.case]
     try:
         info = json.loads((folder / CASE_FILE).read_text())
-        tables = torch.load(folder / QTABLES_FILE, map_location="cpu", weights_only=True)
-        for key in ("opponent", "arena", "tactics", "seed", *ROLES):
+        tabular = (folder / QTABLES_FILE).is_file()
+        tables = torch.load(
+            folder / (QTABLES_FILE if tabular else NETWORKS_FILE), map_location="cpu", weights_only=True
+        )
+        for key in ("opponent", "arena", "tactics", "seed", *ROLES, *(() if tabular else ("learner", "replications"))):
             info[key]  # noqa: B018 - fail here, with the folder named, if case.json lacks a key
-        reps = tables[ROLES[0]].shape[0]
+        reps = tables[ROLES[0]].shape[0] if tabular else int(info["replications"])
     except (OSError, ValueError, KeyError, RuntimeError) as exc:
         raise UsageError(f"RUN_DIR: cannot read the case in {str(folder)!r} ({type(exc).__name__}: {exc})") from None
     if not 0 <= args.replication < reps:
@@ -126,12 +130,16 @@ def main(argv: list[str] | None = None) -> int:
     set_threads(1)
     case = case_from_info(info)
     i = args.replication
-    battle_id = case_battle_ids(info["name"], tables[ROLES[0]].shape[0])[i : i + 1]
+    neural = "learner" in info and info["learner"].get("name", "tabular") != "tabular"
+    reps = int(info["replications"]) if neural else tables[ROLES[0]].shape[0]
+    battle_id = case_battle_ids(info["name"], reps)[i : i + 1]
     seed = info["seed"] if args.seed is None else args.seed
     arena = {**info["arena"], **({} if args.backend is None else {"backend": args.backend})}
+    shown = replication_networks(tables, reps, i) if neural else {r: t[i : i + 1] for r, t in tables.items()}
     env, policy = replay_env(
-        [case.opponent], {r: [getattr(case, r)] for r in ROLES}, {r: t[i : i + 1] for r, t in tables.items()},
-        battle_id, arena, info["tactics"], seed=seed, epsilon=args.epsilon,
+        [case.opponent], {r: [getattr(case, r)] for r in ROLES}, shown, battle_id, arena, info["tactics"], seed=seed,
+        epsilon=args.epsilon, learner=info["learner"] if neural else None,
+        observation=info.get("env", {}).get("observation", "table2"),
     )  # fmt: skip
     title = f"{info['name']} rep {i}"
     frames = play_round(env, policy, max_turns=args.max_turns, every=args.every, size=args.size, titles=[title])[0]

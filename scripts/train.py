@@ -52,13 +52,13 @@ def app(cfg: DictConfig) -> float | None:
 
 
 def next_steps(run_dir: Path, case_dir: Path) -> str:
-    """Where the results are and the commands that look at them (a replay needs the tabular learner's tables)."""
+    """Where the results are and the commands that look at them."""
     lines = [
         f"results in {run_dir}; next:",
         f"  tensorboard --logdir {run_dir}",
         f"  python scripts/report.py {run_dir}",
     ]
-    if (Path(case_dir) / "qtables.pt").is_file():
+    if any((Path(case_dir) / name).is_file() for name in ("qtables.pt", "networks.pt")):
         lines.append(f"  python scripts/replay.py {case_dir}")
     return "\n".join(lines)
 

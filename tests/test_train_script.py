@@ -15,6 +15,8 @@ import torch
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from omegaconf import OmegaConf
+from PIL import Image
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from paltorch.config_store import register_configs
 from paltorch.training import run
@@ -124,6 +126,8 @@ BAD_INPUT = [
     (["learner=dqn", "learner.alpha=0.2"], "error: learner.alpha is the tabular learner's step size; learner=dqn takes learner.lr"),
     (["learner=dqn", "training.loop=fused"], "error: training.loop=fused compiles the tabular learner into the engine"),
     (["env.observation=features"], "error: env.observation=features is the neural learners' input"),
+    (["learner=dqn", "learner.device=tpu"], "error: learner.device must be one of ['cpu', 'cuda', 'cuda:N'], got 'tpu'"),
+    (["learner=ppo", "learner.device=cuda:99"], "error: learner.device=cuda:99: torch sees"),
     (
         ["commander.robots=[FN,XX,TS,TS,TS]"],
         "error: commander.robots[1] must be a personality (none, TS, TN, FS, FN), "
@@ -215,12 +219,19 @@ def test_both_training_loops_give_the_same_numbers(tmp_path, experiment):
 @pytest.mark.slow
 @pytest.mark.parametrize("learner", ["dqn", "ppo"])
 def test_a_neural_learner_runs_from_the_command_line(tmp_path, learner):
-    """``scripts/train.py learner=<dqn|ppo> debug=fast``: metrics, TensorBoard events, a checkpoint and the
-    networks; the end-of-run commands leave out the replay (it plays Q-tables)."""
-    out = sh([*TRAIN, f"learner={learner}", "debug=fast", f"hydra.run.dir={tmp_path}"])
+    """``scripts/train.py learner=<dqn|ppo> debug=fast``: metrics, TensorBoard events with the battle
+    clip, a checkpoint and the networks; ``scripts/replay.py`` draws a round the networks play."""
+    out = sh([*TRAIN, f"learner={learner}", "debug=fast", "logger.qtable_images=false", f"hydra.run.dir={tmp_path}"])
     assert out.returncode == 0, out.stderr[-3000:]
     for name in ("metrics.npz", "checkpoint.pt", "networks.pt", "case.json", "run.json"):
         assert (tmp_path / name).is_file(), name
-    assert list(tmp_path.glob("events.out.tfevents.*"))
     assert json.loads((tmp_path / "case.json").read_text())["learner"]["name"] == learner
-    assert f"tensorboard --logdir {tmp_path}" in out.stdout and "scripts/replay.py" not in out.stdout
+    acc = EventAccumulator(str(tmp_path), size_guidance={"images": 0})
+    acc.Reload()
+    assert "battle/replay" in acc.Tags()["images"] and "reward/base/commander" in acc.Tags()["scalars"]
+    assert f"tensorboard --logdir {tmp_path}" in out.stdout and f"scripts/replay.py {tmp_path}" in out.stdout
+    gif = tmp_path / "round.gif"
+    replay = sh([sys.executable, str(ROOT / "scripts" / "replay.py"), str(tmp_path), "--replication", "1",
+                 "--max-turns", "20", "--size", "100", "--out", str(gif)])  # fmt: skip
+    assert replay.returncode == 0, replay.stderr[-3000:]
+    assert Image.open(gif).n_frames >= 5 and "replication 1" in replay.stdout
