@@ -9,6 +9,7 @@ by hand, or by ``TrainConfig.from_dict``. ``validate`` checks every value and ra
 from __future__ import annotations
 
 import dataclasses
+import re
 import typing
 import zlib
 from dataclasses import dataclass, field
@@ -110,9 +111,9 @@ NEURAL_LEARNERS = ("dqn", "ppo")
 LEARNER_KEYS = {  # the keys each learner takes besides name, gamma and reward_adjustment
     "tabular": ("alpha", "epsilon"),
     "dqn": ("epsilon", "epsilon_start", "epsilon_turns", "lr", "hidden", "share", "batch_size", "buffer_size",
-            "update_every", "updates", "warmup", "tau", "discount", "double_dqn"),
+            "update_every", "updates", "warmup", "tau", "discount", "double_dqn", "device"),
     "ppo": ("lr", "hidden", "share", "rollout_turns", "epochs", "clip_epsilon", "gae_lambda", "entropy_coef",
-            "critic_coef", "discount"),
+            "critic_coef", "discount", "device"),
 }  # fmt: skip
 NEURAL_KEYS = tuple(dict.fromkeys(k for n in NEURAL_LEARNERS for k in LEARNER_KEYS[n] if k != "epsilon"))
 OBSERVATIONS = ("table2", "features")  # env.observation (paltorch.envs.battle_env.OBSERVATIONS)
@@ -148,6 +149,7 @@ class LearnerSettings:
     gae_lambda: float | None = None  # ppo: GAE's lambda, in [0, 1]
     entropy_coef: float | None = None  # ppo: weight of the entropy bonus, >= 0
     critic_coef: float | None = None  # ppo: weight of the critic's loss, >= 0
+    device: str | None = None  # neural: where the networks, replay and gradient steps run: cpu or cuda[:N]
 
     def own_keys(self) -> dict[str, Any]:
         """The keys this learner takes, with their values (hparams, case.json)."""
@@ -442,6 +444,20 @@ def _check_learner(lrn: LearnerSettings) -> None:
     _choice("learner.discount", lrn.discount, ("action", "turn") if lrn.name == "dqn" else ("action",))
     if lrn.name == "dqn" and not isinstance(lrn.double_dqn, bool):
         raise ConfigError(f"learner.double_dqn must be true or false, got {lrn.double_dqn!r}")
+    _check_network_device(lrn.device)
+
+
+def _check_network_device(device) -> None:
+    """``learner.device``: ``cpu``, or ``cuda`` / ``cuda:N`` of a GPU that torch sees."""
+    if not isinstance(device, str) or not re.fullmatch(r"cpu|cuda(:\d+)?", device):
+        raise ConfigError(f"learner.device must be one of ['cpu', 'cuda', 'cuda:N'], got {device!r}")
+    if device.startswith("cuda"):
+        import torch  # only for a CUDA request
+
+        index = int(device.split(":")[1]) if ":" in device else 0
+        seen = torch.cuda.device_count() if torch.cuda.is_available() else 0
+        if index >= seen:
+            raise ConfigError(f"learner.device={device}: torch sees {seen} CUDA device(s) here; use learner.device=cpu")
 
 
 def _model(key: str, spec, robots: int, catalog, vector: bool = False) -> None:

@@ -87,14 +87,15 @@ def _neural(learner: str, base: BattleEnv, gamma: float, epsilon: float, seed: i
     learning = torch.tensor([[True, o == "learning"] for o in base.opponents])  # [B, T] the teams that learn
     layout = (base.num_battles, 2, base.robots_per_team, base.observation, keys["share"], list(keys["hidden"]), seed,
               base.battle_ids, learning)  # fmt: skip
+    device = keys.get("device") or "cpu"  # learner.device: the networks' (initialised on the CPU, then moved)
     if learner == "ppo":
-        agents = NeuralActorCritic(*layout)
+        agents = NeuralActorCritic(*layout).networks_to(device)
         policy = NeuralSamplingPolicy(agents, seed=seed, battle_ids=base.battle_ids)
         ppo = PPOLearner(agents, gamma=gamma, lr=keys["lr"], rollout_turns=keys["rollout_turns"], epochs=keys["epochs"],
                          clip_epsilon=keys["clip_epsilon"], gae_lambda=keys["gae_lambda"],
                          entropy_coef=keys["entropy_coef"], critic_coef=keys["critic_coef"])  # fmt: skip
         return policy, ppo
-    agents = NeuralAgents(*layout)
+    agents = NeuralAgents(*layout).networks_to(device)
     policy = NeuralEpsilonGreedyPolicy(agents, epsilon, keys["epsilon_start"], keys["epsilon_turns"], seed=seed,
                                        battle_ids=base.battle_ids)  # fmt: skip
     dqn = DQNLearner(

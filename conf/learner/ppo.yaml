@@ -17,3 +17,4 @@ entropy_coef: 0.01        # weight of the entropy bonus
 critic_coef: 0.5          # weight of the critic's squared-error loss
 discount: action          # gamma once per completed action (the only one PPO takes)
 reward_adjustment: scale  # Eq. 3 on a negative base reward, as for the tabular learner
+device: cpu               # the networks, replay and gradient steps: cpu or cuda[:N] (the engine stays on the CPU)

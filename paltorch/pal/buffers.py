@@ -43,7 +43,7 @@ class GroupRingWriter(Writer):
         return int(self.extend(data[None])[0])
 
     def extend(self, data: TensorDictBase) -> Tensor:
-        group = data.get("group")  # [M]
+        group = data.get("group").to(self.counts.device)  # [M], on the CPU with the counts
         m = group.shape[0]
         if m == 0:
             return group
@@ -142,12 +142,14 @@ def group_replay_buffer(
     groups_per_battle: int,
     stream: int,
     rows: Tensor | None = None,
+    device: str | torch.device = "cpu",
 ) -> tuple[TensorDictReplayBuffer, GroupRingWriter, GroupSampler]:
-    """A ``TensorDictReplayBuffer`` of ``groups`` rings of ``capacity`` rows, allocated now from
-    ``template`` (one transition), with its writer and sampler (``rows``: ``GroupSampler``'s)."""
+    """A ``TensorDictReplayBuffer`` of ``groups`` rings of ``capacity`` rows on ``device``, allocated
+    now from ``template`` (one transition), with its writer and sampler (``rows``:
+    ``GroupSampler``'s). The writer's and sampler's indices stay on the CPU."""
     writer = GroupRingWriter(groups, capacity)
     sampler = GroupSampler(writer, seed, battle_ids, groups_per_battle, stream, rows)
-    storage = LazyTensorStorage(groups * capacity)
+    storage = LazyTensorStorage(groups * capacity, device=device)
     buffer = TensorDictReplayBuffer(storage=storage, writer=writer, sampler=sampler)
     rows = groups * capacity
     torchrl_log = logging.getLogger("torchrl")

@@ -71,7 +71,7 @@ class NeuralAgents(GroupLayout):
         """``obs [B, T, R, ...] -> [B, T, R, A]`` every agent's action values (one batched forward; 0
         for the agents of teams that do not learn)."""
         module = self.actors[role].module[0].module  # the Sequential inside QValueActor's TensorDictModule
-        return self.ungrouped(module(self.grouped(obs)))
+        return self.ungrouped(module(self.grouped(obs).to(self.device)))
 
 
 class NeuralEpsilonGreedyPolicy(TensorDictModuleBase):
@@ -177,7 +177,8 @@ class DQNLearner(NeuralLearner):
             self.target_updates[role] = SoftUpdate(loss, tau=tau)
             template = self._template(width, obs_dtype)
             buf, writer, sampler = group_replay_buffer(template, agents.groups, buffer_size, seeds, ids,
-                                                       agents.groups_per_battle, stream=i, rows=agents.rows)  # fmt: skip
+                                                       agents.groups_per_battle, stream=i, rows=agents.rows,
+                                                       device=agents.device)  # fmt: skip
             self.buffers_[role], self.writers[role], self.samplers[role] = buf, writer, sampler
             rows = buf.storage._storage  # [G * buffer_size] TensorDict: the memory itself, for checkpoints
             self.memory[role] = {".".join(k) if isinstance(k, tuple) else k: v
@@ -199,17 +200,11 @@ class DQNLearner(NeuralLearner):
             data["steps_to_next_obs"] = torch.zeros(1, dtype=torch.int64)
         return TensorDict(data, batch_size=[])
 
-    def case_networks(self, battles: slice) -> dict[str, Tensor]:
-        """``role/weights.i`` / ``role/biases.i`` -> ``[networks of these battles, ...]`` the Q-networks'
-        parameters of the battles ``battles`` (a case's replications), for its ``networks.pt``."""
-        battle = self.agents.group_battle
-        rows = (battle >= battles.start) & (battle < battles.stop)  # [G]
-        out = {}
+    def named_networks(self):
+        """``(role/weights.i | role/biases.i, [G, ...])`` the Q-networks' parameters."""
         for role in ROLES:
-            net = self.agents.actors[role].module[0].module[1]
-            for name, p in net.named_parameters():
-                out[f"{role}/{name}"] = p.detach()[rows]
-        return out
+            for name, p in self.agents.actors[role].module[0].module[1].named_parameters():
+                yield f"{role}/{name}", p
 
     def replay(self, role: str):
         """The role's ``TensorDictReplayBuffer``."""
@@ -254,7 +249,7 @@ class DQNLearner(NeuralLearner):
         learn (None: all)."""
         self.remember_choices(step_td)
         for role, done in self.completed(step_td, active):
-            self.replay(role).extend(self.transitions(role, step_td, done))
+            self.replay(role).extend(self.transitions(role, step_td, done).to(self.agents.device))
         self.calls += 1
         calls = int(self.calls)
         if calls >= self.warmup and calls % self.update_every == 0:
@@ -281,7 +276,7 @@ class DQNLearner(NeuralLearner):
                 continue
             k = self.batch_size
             sample = self.replay(role).sample(agents.groups * k).reshape(agents.groups, k)  # [G, K]
-            sample.set("valid", ready[:, None].expand(agents.groups, k).clone())
+            sample.set("valid", ready[:, None].expand(agents.groups, k).clone().to(sample.device))
             loss = self.losses[role](sample).get("loss") / k  # the sum over networks of their mean losses
             self.stats[f"loss/{role}"] = float(loss.detach()) / int(ready.sum())
             total = loss if total is None else total + loss

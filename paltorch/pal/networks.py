@@ -131,6 +131,18 @@ class GroupLayout(nn.Module):
         return self.rows.numel()
 
     @property
+    def device(self) -> torch.device:
+        """Where the networks are (``learner.device``); the layout's indices stay on the CPU with the engine."""
+        return next(self.parameters()).device
+
+    def networks_to(self, device: str | torch.device) -> GroupLayout:
+        """Moves the networks (every submodule) to ``device``, after they were initialised on the CPU
+        (the same weights on every device); the layout's index buffers stay where the env is."""
+        for module in self.children():
+            module.to(device)
+        return self
+
+    @property
     def group_battle(self) -> Tensor:
         """``[G]`` the battle of each network."""
         return self.rows // self.groups_per_battle
@@ -140,7 +152,9 @@ class GroupLayout(nn.Module):
         return x.reshape(self.num_battles * self.groups_per_battle, self.per_group, *x.shape[3:])[self.rows]
 
     def ungrouped(self, y: Tensor) -> Tensor:
-        """``[G, K, ...] -> [B, T, R, ...]``, zeros for the agents of teams that do not learn."""
+        """``[G, K, ...] -> [B, T, R, ...]`` on the layout's (the env's) device, zeros for the agents of
+        teams that do not learn."""
+        y = y.to(self.rows.device)
         out = y.new_zeros(self.num_battles * self.groups_per_battle, self.per_group, *y.shape[2:])
         out[self.rows] = y
         return out.reshape(self.num_battles, self.teams, self.robots_per_team, *y.shape[2:])

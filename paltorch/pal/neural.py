@@ -45,13 +45,36 @@ class NeuralLearner(nn.Module):
         """``optimizer.step()``; the networks of battles that no longer learn (``active [B]``) keep
         their weights and Adam moments exactly."""
         battle = self.agents.group_battle  # [G]
-        frozen = None if active is None or bool(active.all()) else ~active[battle]  # [G] networks to keep
+        frozen = None if active is None or bool(active.all()) else (~active[battle]).to(self.agents.device)  # [G] kept
         kept = None if frozen is None else [(t, t[frozen].clone()) for t in self._group_tensors()]
         self.optimizer.step()
         if kept is not None:
             for t, old in kept:
                 t[frozen] = old
         self.gradient_steps += 1
+
+    def named_networks(self) -> Iterator[tuple[str, nn.Parameter]]:
+        """``(key, [G, ...] parameter)`` of every network, under ``networks.pt``'s keys (subclasses)."""
+        raise NotImplementedError
+
+    def case_networks(self, battles: slice) -> dict[str, Tensor]:
+        """key -> ``[networks of these battles, ...]`` the parameters of the battles ``battles`` (a
+        case's replications, or one battle per case for a replay), for ``networks.pt``."""
+        battle = self.agents.group_battle
+        rows = (battle >= battles.start) & (battle < battles.stop)  # [G]
+        return {key: p.detach()[rows.to(p.device)].cpu() for key, p in self.named_networks()}
+
+    @torch.no_grad()
+    def load_networks(self, networks: dict[str, Tensor]) -> None:
+        """Copies ``case_networks``' form (every network of this learner, in its order) into the
+        networks; a missing key or a shape that differs is a ``ValueError`` naming it."""
+        for key, p in self.named_networks():
+            if key not in networks:
+                raise ValueError(f"networks: no {key!r} (has {sorted(networks)[:4]}...)")
+            source = networks[key]
+            if tuple(source.shape) != tuple(p.shape):
+                raise ValueError(f"networks[{key!r}] must have shape {tuple(p.shape)}, got {tuple(source.shape)}")
+            p.copy_(source.to(device=p.device, dtype=p.dtype))
 
     def _group_tensors(self) -> list[Tensor]:
         """Every tensor with one row per network: the parameters and their Adam moments (``[G, ...]``)."""
@@ -104,7 +127,9 @@ def _eager_adam_state(optimizer: torch.optim.Adam) -> list[dict[str, Tensor]]:
     for group in optimizer.param_groups:
         for p in group["params"]:
             state = optimizer.state[p]
-            state["step"] = torch.tensor(0.0, dtype=torch.float32)
+            state["step"] = torch.zeros(
+                (), dtype=torch.float32, device=p.device
+            )  # fused Adam: on the parameter's device
             state["exp_avg"] = torch.zeros_like(p, memory_format=torch.preserve_format)
             state["exp_avg_sq"] = torch.zeros_like(p, memory_format=torch.preserve_format)
             out.append(state)

@@ -68,7 +68,7 @@ class NeuralActorCritic(GroupLayout):
     def logits(self, role: str, obs: Tensor) -> Tensor:
         """``obs [B, T, R, ...] -> [B, T, R, A]`` every agent's action logits (0 where no team learns)."""
         module = self.actors[role].module[0].module  # the Sequential inside the actor's TensorDictModule
-        return self.ungrouped(module(self.grouped(obs)))
+        return self.ungrouped(module(self.grouped(obs).to(self.device)))
 
 
 class NeuralSamplingPolicy(TensorDictModuleBase):
@@ -230,6 +230,7 @@ class PPOLearner(NeuralLearner):
                 continue
             if active is not None:
                 seq.set("valid", seq.get("valid") & active[battle][:, None, None])
+            seq = seq.to(agents.device)
             with torch.no_grad():
                 self.estimators[role](seq)
             data[role] = seq
@@ -259,13 +260,9 @@ class PPOLearner(NeuralLearner):
             td = TensorDict(data)
             self.rollout[role] = [td.auto_batch_size_(batch_dims=1)]
 
-    def case_networks(self, battles: slice) -> dict[str, Tensor]:
-        """``role/actor/...`` and ``role/critic/...`` -> ``[networks of these battles, ...]`` parameters."""
-        battle = self.agents.group_battle
-        rows = (battle >= battles.start) & (battle < battles.stop)
-        out = {}
+    def named_networks(self):
+        """``(role/actor/... | role/critic/..., [G, ...])`` the actors' and critics' parameters."""
         for role in ROLES:
             for part, module in (("actor", self.agents.actors[role]), ("critic", self.agents.critics[role])):
                 for name, p in module.named_parameters():
-                    out[f"{role}/{part}/{name}"] = p.detach()[rows]
-        return out
+                    yield f"{role}/{part}/{name}", p

@@ -141,3 +141,17 @@ def test_unknown_share_and_discount_name_the_key():
     assert agents.groups == 10
     with pytest.raises(ValueError, match=r"learner.discount must be one of \['action', 'turn'\], got 'round'"):
         DQNLearner(agents, discount="round")
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA device (learner.device=cuda)")
+def test_networks_on_cuda_learn_as_on_the_cpu():
+    """``learner.device=cuda``: the same initial networks, the same values, and after 40 turns of learning
+    (replay and gradient steps on the GPU, the engine on the CPU) weights within float32 rounding of the CPU's."""
+    learners = {}
+    for device in ("cpu", "cuda"):
+        learner, _ = _play([0, 1], ["static", "learning"], turns=40, device=device, warmup=8)
+        learners[device] = learner
+    cpu, gpu = (learners[d].case_networks(slice(0, 2)) for d in ("cpu", "cuda"))
+    assert learners["cuda"].agents.device.type == "cuda" and int(learners["cuda"].gradient_steps) > 0
+    for key in cpu:
+        torch.testing.assert_close(gpu[key], cpu[key], rtol=1e-4, atol=1e-4)
