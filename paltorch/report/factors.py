@@ -20,7 +20,7 @@ from paltorch.report.curves import case_epochs
 from paltorch.report.errors import ReportError
 from paltorch.report.load import Case
 from paltorch.report.paper import ROLES
-from paltorch.report.stats import anova, welch
+from paltorch.report.stats import anova, holm, welch
 
 SETTING_GROUPS = ("learner", "tactics", "arena")  # case.json objects whose values are factors
 
@@ -100,7 +100,8 @@ def find_baseline(cases: list[Case], baseline: str, rel) -> Case:
 
 
 def against_baseline(cases: list[Case], base: Case, rel) -> dict:
-    """Welch's t-test of every other case's last-epoch ED against the baseline's."""
+    """Welch's t-test of every other case's last-epoch ED against the baseline's, the p values
+    Holm-adjusted over these comparisons (``p_holm``)."""
     b = last_epoch(base)
     rows = []
     for case in cases:
@@ -110,6 +111,9 @@ def against_baseline(cases: list[Case], base: Case, rel) -> dict:
         test = welch(a, b) if a.size >= 2 and b.size >= 2 else None
         rows.append({"case": case.name, "path": rel(case.path), "n": int(a.size), "mean": _mean(a),
                      "welch": _test(test)})  # fmt: skip
+    adjusted = holm([None if r["welch"] is None else r["welch"]["p_two_sided"] for r in rows])
+    for row, p in zip(rows, adjusted, strict=True):
+        row["p_holm"] = p  # Holm-adjusted two-sided p over the family of the comparisons against the baseline
     return {"case": base.name, "path": rel(base.path), "n": int(b.size), "mean": _mean(b), "tests": rows}
 
 

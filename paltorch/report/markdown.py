@@ -75,19 +75,22 @@ def _baseline(doc: dict) -> str:
         "## Against the baseline",
         "",
         f"Baseline: `{b['case']}` (`{b['path']}`), last-epoch ED {base}, n = {b['n']}. Welch's t-test of each case's "
-        "per-replication last-epoch ED against it (t > 0: the case is higher).",
+        "per-replication last-epoch ED against it (t > 0: the case is higher), the 95% confidence interval of the "
+        f"difference, and the p value Holm-adjusted for the {len(b['tests'])} comparisons.",
         "",
-        "| Case | n | Last-epoch ED | Difference | t | df | p (two-sided) | Cohen's d |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|",
+        "| Case | n | Last-epoch ED | Difference | 95% CI | t | df | p (two-sided) | p (Holm) | Cohen's d |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in b["tests"]:
         w, mean = r["welch"], "-" if r["mean"] is None else signed(r["mean"])
         if w is None:
-            lines.append(f"| {r['case']} | {r['n']} | {mean} | - | - | - | not computable | - |")
+            lines.append(f"| {r['case']} | {r['n']} | {mean} | - | - | - | - | not computable | - | - |")
         else:
+            ci = f"{signed(w['ci_low'])} .. {signed(w['ci_high'])}"
+            holm = "-" if r.get("p_holm") is None else p_value(r["p_holm"])
             lines.append(
-                f"| {r['case']} | {r['n']} | {mean} | {signed(w['mean_difference'])} | {stat(w['t'], '.3f')} "
-                f"| {stat(w['df'], '.2f')} | {p_value(w['p_two_sided'])} | {stat(w['cohen_d'], '.2f')} |"
+                f"| {r['case']} | {r['n']} | {mean} | {signed(w['mean_difference'])} | {ci} | {stat(w['t'], '.3f')} "
+                f"| {stat(w['df'], '.2f')} | {p_value(w['p_two_sided'])} | {holm} | {stat(w['cohen_d'], '.2f')} |"
             )
     return "\n".join(lines)
 

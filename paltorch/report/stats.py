@@ -1,4 +1,5 @@
-"""The report's tests, through scipy.stats: one-way ANOVA, Welch's t-test, the paired t-test.
+"""The report's tests, through scipy.stats: one-way ANOVA, Welch's t-test (with the confidence
+interval of the difference), the paired t-test, and Holm's correction for a family of tests.
 
 Each returns None when it is not computable (a group with fewer than 2 values, or no spread beyond
 rounding error, where scipy warns of catastrophic cancellation), so callers can say so instead of
@@ -42,6 +43,8 @@ class Welch:
     mean_b: float
     mean_difference: float  # mean(a) - mean(b)
     cohen_d: float  # mean_difference / sqrt((var_a + var_b) / 2)
+    ci_low: float  # 95% confidence interval of mean_difference (Welch-Satterthwaite t)
+    ci_high: float
 
 
 @dataclass(frozen=True)
@@ -85,6 +88,7 @@ def welch(a: np.ndarray, b: np.ndarray) -> Welch | None:
     two = stats.ttest_ind(a, b, equal_var=False)
     greater = stats.ttest_ind(a, b, equal_var=False, alternative="greater")
     diff = float(a.mean() - b.mean())
+    ci = two.confidence_interval(0.95)
     return Welch(
         float(two.statistic),
         float(two.df),
@@ -94,7 +98,23 @@ def welch(a: np.ndarray, b: np.ndarray) -> Welch | None:
         float(b.mean()),
         diff,
         diff / math.sqrt((va + vb) / 2),
+        float(ci.low),
+        float(ci.high),
     )
+
+
+def holm(p_values: Sequence[float | None]) -> list[float | None]:
+    """Holm's step-down adjustment of a family of p values (None: a test not computable, left out
+    of the family): the adjusted p of the i-th smallest of m is ``max_{j <= i} min(1, (m - j + 1) p_(j))``.
+    It controls the family-wise error rate for any dependence between the tests (Holm 1979)."""
+    known = [(p, i) for i, p in enumerate(p_values) if p is not None]
+    m = len(known)
+    out: list[float | None] = [None] * len(p_values)
+    running = 0.0
+    for rank, (p, i) in enumerate(sorted(known)):
+        running = max(running, min(1.0, (m - rank) * p))
+        out[i] = running
+    return out
 
 
 def paired(after: np.ndarray, before: np.ndarray, alternative: Alternative = "two-sided") -> Paired | None:

@@ -48,7 +48,12 @@ def test_welch_against_the_baseline_is_scipys(paper):
     want = stats.ttest_ind(members["FN"]["last_epoch"], members["TS"]["last_epoch"], equal_var=False)
     assert row["welch"]["t"] == pytest.approx(want.statistic, rel=1e-12)
     assert row["welch"]["p_two_sided"] == pytest.approx(want.pvalue, rel=1e-12)
+    ci = want.confidence_interval(0.95)
+    assert (row["welch"]["ci_low"], row["welch"]["ci_high"]) == pytest.approx((ci.low, ci.high), rel=1e-12)
+    p = sorted(r["welch"]["p_two_sided"] for r in b["tests"])  # Holm over the 23 comparisons: the smallest times 23
+    assert min(r["p_holm"] for r in b["tests"]) == pytest.approx(min(1.0, 23 * p[0]), rel=1e-12)
     text = (root / "report.md").read_text()
+    assert "p (Holm)" in text and "95% CI" in text
     assert "## One factor at a time" in text and "## Against the baseline" in text
     assert (root / "curves.png").read_bytes()[:8] == PNG_MAGIC and "## Figures 4-9" in text
 

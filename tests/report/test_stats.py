@@ -1,4 +1,4 @@
-"""ANOVA, Welch and paired t-tests against the textbook formulas, on small hand-made arrays."""
+"""ANOVA, Welch and paired t-tests and Holm's correction against the textbook formulas, on small hand-made arrays."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy import special
 
-from paltorch.report.stats import anova, paired, welch
+from paltorch.report.stats import anova, holm, paired, welch
 
 GROUPS = [np.array([1.0, 2.0, 3.0]), np.array([2.0, 4.0, 6.0, 8.0]), np.array([5.0, 5.5, 7.0])]
 
@@ -38,6 +38,17 @@ def test_welch_matches_hand_formulas():
     assert res.mean_difference == pytest.approx(a.mean() - b.mean())
     assert res.cohen_d == pytest.approx((a.mean() - b.mean()) / math.sqrt((a.var(ddof=1) + b.var(ddof=1)) / 2))
     assert welch(b, a).p_greater == pytest.approx(1 - res.p_greater, rel=1e-10)
+    half = special.stdtrit(df, 0.975) * math.sqrt(va + vb)  # t quantile times the Welch standard error
+    assert (res.ci_low, res.ci_high) == pytest.approx(
+        (res.mean_difference - half, res.mean_difference + half), rel=1e-10
+    )
+
+
+def test_holm_steps_down_over_the_family():
+    """m = 4: the smallest p times 4, the next times 3 (but never below the one before), ...; None is no test."""
+    adjusted = holm([0.01, None, 0.04, 0.03, 0.5])
+    assert adjusted == pytest.approx([0.04, None, 0.09, 0.09, 0.5])  # 0.01*4, -, max(0.03*3, 0.04*2), 0.03*3, 0.5*1
+    assert holm([0.3, 0.6]) == pytest.approx([0.6, 0.6]) and holm([]) == [] and holm([0.9, 0.8]) == [1.0, 1.0]
 
 
 def test_paired_matches_hand_formulas():
