@@ -1,4 +1,4 @@
-"""The report's tests, through scipy.stats: one-way ANOVA, Welch's t-test (with the confidence
+"""The report's tests, through scipy.stats and statsmodels: one-way ANOVA, Welch's t-test (with the confidence
 interval of the difference), the paired t-test, and Holm's correction for a family of tests.
 
 Each returns None when it is not computable (a group with fewer than 2 values, or no spread beyond
@@ -16,6 +16,7 @@ from typing import Literal
 
 import numpy as np
 from scipy import stats
+from statsmodels.stats.multitest import multipletests
 
 Alternative = Literal["two-sided", "greater", "less"]
 
@@ -104,16 +105,16 @@ def welch(a: np.ndarray, b: np.ndarray) -> Welch | None:
 
 
 def holm(p_values: Sequence[float | None]) -> list[float | None]:
-    """Holm's step-down adjustment of a family of p values (None: a test not computable, left out
-    of the family): the adjusted p of the i-th smallest of m is ``max_{j <= i} min(1, (m - j + 1) p_(j))``.
-    It controls the family-wise error rate for any dependence between the tests (Holm 1979)."""
-    known = [(p, i) for i, p in enumerate(p_values) if p is not None]
-    m = len(known)
+    """Holm's step-down adjustment of a family of p values (statsmodels' ``multipletests``; None: a
+    test not computable, left out of the family): the adjusted p of the i-th smallest of m is
+    ``max_{j <= i} min(1, (m - j + 1) p_(j))``. It controls the family-wise error rate for any
+    dependence between the tests (Holm 1979)."""
+    known = [i for i, p in enumerate(p_values) if p is not None]
     out: list[float | None] = [None] * len(p_values)
-    running = 0.0
-    for rank, (p, i) in enumerate(sorted(known)):
-        running = max(running, min(1.0, (m - rank) * p))
-        out[i] = running
+    if known:
+        adjusted = multipletests([p_values[i] for i in known], method="holm")[1]
+        for i, p in zip(known, adjusted, strict=True):
+            out[i] = float(p)
     return out
 
 
