@@ -97,6 +97,7 @@ def case_row(sweep_dir: Path, case: Case) -> dict:
         "rounds": case.rounds,
         "epoch_rounds": case.epoch_rounds,
         **case_summary(case),
+        "learning": within_case_learning(case),
         "actions_last": {role: action_shares(case, role) for role in ROLES},
         "curve": {key: value.tolist() for key, value in curve.items()},
     }
@@ -158,6 +159,21 @@ def group_reason(g: dict) -> str | None:
         return "a case has no whole epoch"
     n = min(m["n"] for m in g["members"].values())
     return f"too few replications (n = {n} < 2)" if n < 2 else None
+
+
+def within_case_learning(case: Case) -> dict:
+    """Did the case's team learn? Per replication, the mean team-0 ED of its last ``epoch_rounds``
+    rounds minus that of its first ``epoch_rounds`` rounds (TensorBoard's ``ed/team``, rounds
+    ``0 .. k - 1`` and ``Q - k .. Q - 1``), a paired t-test over replications (two-sided) with the
+    95% interval of the difference; None where the rounds do not hold two windows."""
+    k, q = case.epoch_rounds, case.rounds
+    if q < 2 * k:
+        return {"rounds": k, "first": None, "last": None, "test": None, "reason": f"fewer than {2 * k} rounds"}
+    first = case.team_ed[:, :k, 0].mean(axis=1)  # [P]
+    last = case.team_ed[:, q - k :, 0].mean(axis=1)
+    test = _test(paired(last, first))
+    return {"rounds": k, "first": float(first.mean()), "last": float(last.mean()), "test": test,
+            "reason": None if test is not None else "too few replications or no spread"}  # fmt: skip
 
 
 def trend(study: str, cases: list[Case], missing: list[int]) -> dict:

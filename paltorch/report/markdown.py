@@ -5,11 +5,12 @@ from __future__ import annotations
 from paltorch.report.findings import DECISION_RULES
 from paltorch.report.fmt import p_value, pct, plural, pm, signed, stat
 from paltorch.report.paper import ACTIONS, FIGURES, PERSONALITIES, STUDY_OPPONENT, reward_factors
+from paltorch.report.stats import holm
 
 
 def render(doc: dict) -> str:
     """The whole report as Markdown: any cases' sections, then the paper's where it has Table 6 cases."""
-    parts = [_header(doc), _case_table(doc), _curves(doc), _factor_groups(doc), _baseline(doc)]
+    parts = [_header(doc), _case_table(doc), _learning(doc), _curves(doc), _factor_groups(doc), _baseline(doc)]
     if any(r["table6_case"] for r in doc["cases"]):
         parts += [_figures(doc), _groups(doc), _actions(doc), _trends(doc), _findings(doc)]
     return "\n\n".join(p for p in parts if p) + "\n"
@@ -129,6 +130,35 @@ def _case_table(doc: dict) -> str:
             f"| {r['gunner']} | {r['replications']} | {pm(r['team_ed_last'], r['team_ed_last_se'])} "
             f"| {pm(r['opponent_ed_last'], r['opponent_ed_last_se'])} | {pct(r['win_rate_last'])} "
             f"| {r['mean_round_length']:.1f} |"
+        )
+    return "\n".join(lines)
+
+
+def _learning(doc: dict) -> str:
+    rows = [r for r in doc["cases"] if r.get("learning")]
+    if not rows:
+        return ""
+    k = rows[0]["learning"]["rounds"]
+    adjusted = holm([None if r["learning"]["test"] is None else r["learning"]["test"]["p"] for r in rows])
+    lines = [
+        "## Learning within each case",
+        "",
+        f"Per replication, the mean team-0 ED of the last {k} rounds minus that of the first {k} (TensorBoard's "
+        "`ed/team`): a paired t-test over replications, two-sided, with the 95% interval of the difference; "
+        f"t is the difference in standard errors; p Holm-adjusted over the {plural(len(rows), 'case')}.",
+        "",
+        f"| Case | First {k} rounds | Last {k} rounds | Difference | 95% CI | t | p | p (Holm) |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r, p_holm in zip(rows, adjusted, strict=True):
+        g, t = r["learning"], r["learning"]["test"]
+        if t is None:
+            lines.append(f"| {r['name']} | - | - | - | - | - | {g['reason']} | - |")
+            continue
+        lines.append(
+            f"| {r['name']} | {signed(g['first'])} | {signed(g['last'])} | {signed(t['mean_difference'])} "
+            f"| {signed(t['ci_low'])} .. {signed(t['ci_high'])} | {stat(t['t'], '.2f')} | {p_value(t['p'])} "
+            f"| {p_value(p_holm)} |"
         )
     return "\n".join(lines)
 

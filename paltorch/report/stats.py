@@ -58,6 +58,8 @@ class Paired:
     alternative: Alternative
     mean_difference: float  # mean(after - before)
     n: int
+    ci_low: float  # 95% two-sided confidence interval of mean_difference (t with n - 1 df)
+    ci_high: float
 
 
 def anova(groups: Sequence[np.ndarray]) -> Anova | None:
@@ -125,7 +127,11 @@ def paired(after: np.ndarray, before: np.ndarray, alternative: Alternative = "tw
     if d.size < 2 or _constant(d):
         return None
     res = stats.ttest_rel(after, before, alternative=alternative)
-    return Paired(float(res.statistic), d.size - 1, float(res.pvalue), alternative, float(d.mean()), d.size)
+    ci = stats.ttest_rel(after, before).confidence_interval(0.95)  # two-sided, whatever the test's alternative
+    return Paired(
+        float(res.statistic), d.size - 1, float(res.pvalue), alternative, float(d.mean()), d.size, float(ci.low),
+        float(ci.high),
+    )  # fmt: skip
 
 
 def _constant(x: np.ndarray) -> bool:

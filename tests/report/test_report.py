@@ -279,3 +279,30 @@ def test_report_imports_no_hydra():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_learning_within_a_case_is_last_minus_first_rounds_paired(tmp_path):
+    """The last 55 rounds minus the first 55, per replication, paired: exactly the designed epoch levels
+    (110 rounds: the two windows are the two epochs), with scipy's t, p and interval; a case too
+    short for two windows says so."""
+    from scipy import stats
+
+    from tests.report.sweep import epoch_truth
+
+    write_case(tmp_path / "s", "static", "commander", "TS", -0.3, -0.2)
+    write_case(tmp_path / "s", "static", "commander", "FN", -0.25, -0.25, rounds=100, epoch_rounds=50,
+               folder="short-but-two")  # fmt: skip
+    write_case(tmp_path / "s", "static", "driver", "TS", -0.3, -0.2, rounds=80, folder="too-short")
+    md = make_report(tmp_path / "s").read_text()
+    doc = json.loads((tmp_path / "s" / "report.json").read_text())
+    rows = {Path(r["path"]).name: r["learning"] for r in doc["cases"]}
+    truth = epoch_truth(-0.3, -0.2, 4, 2)  # [P, 2]
+    want = stats.ttest_rel(truth[:, 1], truth[:, 0])
+    got = rows["static-C_TS-D_none-G_none"]
+    assert got["first"] == pytest.approx(-0.3, abs=1e-12) and got["last"] == pytest.approx(-0.2, abs=1e-12)
+    assert got["test"]["t"] == pytest.approx(want.statistic, rel=1e-9)
+    assert got["test"]["p"] == pytest.approx(want.pvalue, rel=1e-9)
+    assert got["test"]["ci_low"] == pytest.approx(want.confidence_interval().low, rel=1e-9)
+    assert rows["short-but-two"]["rounds"] == 50 and rows["short-but-two"]["test"] is not None  # its own epoch length
+    assert rows["too-short"]["test"] is None and rows["too-short"]["reason"] == "fewer than 110 rounds"
+    assert "## Learning within each case" in md and "Holm-adjusted over the 3 cases" in md
