@@ -127,9 +127,8 @@ def _eager_adam_state(optimizer: torch.optim.Adam) -> list[dict[str, Tensor]]:
     for group in optimizer.param_groups:
         for p in group["params"]:
             state = optimizer.state[p]
-            state["step"] = torch.zeros(
-                (), dtype=torch.float32, device=p.device
-            )  # fused Adam: on the parameter's device
+            # fused Adam keeps its step count on the parameter's device
+            state["step"] = torch.zeros((), dtype=torch.float32, device=p.device)
             state["exp_avg"] = torch.zeros_like(p, memory_format=torch.preserve_format)
             state["exp_avg_sq"] = torch.zeros_like(p, memory_format=torch.preserve_format)
             out.append(state)
