@@ -21,6 +21,7 @@ nav:
   - Performance: performance.md
   - Reproduction: reproduction.md
   - Development: development.md
+  - Glossary: glossary.md
   - Reference:
       - paltorch.arena: reference/arena.md
       - paltorch.envs: reference/envs.md
