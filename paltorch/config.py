@@ -116,6 +116,7 @@ LEARNER_KEYS = {  # the keys each learner takes besides name, gamma and reward_a
             "critic_coef", "discount", "device"),
 }  # fmt: skip
 NEURAL_KEYS = tuple(dict.fromkeys(k for n in NEURAL_LEARNERS for k in LEARNER_KEYS[n] if k != "epsilon"))
+UNSET_MEANS = {"device": "cpu"}  # a learner's key that may be left unset (null), and what null then means
 OBSERVATIONS = ("table2", "features")  # env.observation (paltorch.envs.battle_env.OBSERVATIONS)
 
 
@@ -149,7 +150,7 @@ class LearnerSettings:
     gae_lambda: float | None = None  # ppo: GAE's lambda, in [0, 1]
     entropy_coef: float | None = None  # ppo: weight of the entropy bonus, >= 0
     critic_coef: float | None = None  # ppo: weight of the critic's loss, >= 0
-    device: str | None = None  # neural: where the networks, replay and gradient steps run: cpu or cuda[:N]
+    device: str | None = None  # neural: where the networks, replay and gradient steps run: cpu or cuda[:N] (null: cpu)
 
     def own_keys(self) -> dict[str, Any]:
         """The keys this learner takes, with their values (hparams, case.json)."""
@@ -414,7 +415,7 @@ def _check_learner(lrn: LearnerSettings) -> None:
             raise ConfigError(f"learner.alpha is the tabular learner's step size; learner={lrn.name} takes learner.lr")
         raise ConfigError(f"learner.{key} is a key of learner={takers}; learner={lrn.name} takes {', '.join(own)}")
     for key in own:
-        if getattr(lrn, key) is None:
+        if getattr(lrn, key) is None and key not in UNSET_MEANS:
             raise ConfigError(f"learner.{key} must be set for learner={lrn.name} (conf/learner/{lrn.name}.yaml sets it)")
     for key in ("alpha", "epsilon", "epsilon_start", "gae_lambda"):
         if key in own:
@@ -444,7 +445,7 @@ def _check_learner(lrn: LearnerSettings) -> None:
     _choice("learner.discount", lrn.discount, ("action", "turn") if lrn.name == "dqn" else ("action",))
     if lrn.name == "dqn" and not isinstance(lrn.double_dqn, bool):
         raise ConfigError(f"learner.double_dqn must be true or false, got {lrn.double_dqn!r}")
-    _check_network_device(lrn.device)
+    _check_network_device(UNSET_MEANS["device"] if lrn.device is None else lrn.device)
 
 
 def _check_network_device(device) -> None:
