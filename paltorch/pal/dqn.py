@@ -224,7 +224,8 @@ class DQNLearner(NeuralLearner):
             start.copy_(torch.where(mask, turn, start))
 
     def transitions(self, role: str, step_td: TensorDictBase, done: Tensor) -> TensorDict:
-        """``[M]`` the transitions of the agents ``done [B, T, R]`` whose action completed at t + 1."""
+        """``[M]`` the transitions of the agents ``done [B, T, R]`` whose action completed at t + 1, on
+        the networks' device (``learner.device``)."""
         g = step_td.get(("next", role))
         agent = done.reshape(-1).nonzero()[:, 0]  # [M] flat agent index
         key = self.agents.key
@@ -240,7 +241,7 @@ class DQNLearner(NeuralLearner):
         if self.discount == "turn":
             turn = step_td.get(("next", "turn"))[:, :, None].expand(done.shape)  # [B, T, R]
             data["steps_to_next_obs"] = (flat(turn) - flat(getattr(self, f"start_turn_{role}")))[:, None]
-        return TensorDict(data, batch_size=[agent.numel()])
+        return TensorDict(data, batch_size=[agent.numel()], device=self.agents.device)
 
     @torch.no_grad()
     def update(self, step_td: TensorDictBase, active: Tensor | None = None) -> None:
@@ -249,7 +250,7 @@ class DQNLearner(NeuralLearner):
         learn (None: all)."""
         self.remember_choices(step_td)
         for role, done in self.completed(step_td, active):
-            self.replay(role).extend(self.transitions(role, step_td, done).to(self.agents.device))
+            self.replay(role).extend(self.transitions(role, step_td, done))
         self.calls += 1
         calls = int(self.calls)
         if calls >= self.warmup and calls % self.update_every == 0:
