@@ -57,7 +57,8 @@ def replay_env(
     """
     kwargs = {k: v for k, v in arena.items() if k != "device"}
     name = "tabular" if learner is None else learner.get("name", "tabular")
-    neural = None if name == "tabular" else {**learner, "epsilon_start": epsilon, "device": "cpu"}  # replays on the CPU
+    # a neural replay runs on the CPU and never learns: one-transition rings, not the run's (~26 MB a battle at 4,000)
+    neural = None if name == "tabular" else {**learner, "epsilon_start": epsilon, "device": "cpu", "buffer_size": 1}
     env, policy, trained = build(
         len(opponents), list(opponents), {r: list(v) for r, v in personalities.items()}, epsilon=epsilon, seed=seed,
         tactics=Tactics(**tactics), battle_ids=torch.as_tensor(battle_ids, dtype=torch.int64), device="cpu",
